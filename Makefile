@@ -1,16 +1,18 @@
 # Two set-up commands: `make demo` builds the default design, `make test` runs the tests.
-# Each creates the virtual environment in .venv and installs what it needs first.
+# Each creates the virtual environment in .venv and installs what it needs first; the install is
+# made again whenever pyproject.toml or a file of the package or of rules/ changes.
 PYTHON ?= $(shell command -v python3.11 2>/dev/null || command -v python3)
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+SOURCES := $(shell find opener_cad rules -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
 .PHONY: demo test bench clean
 
-$(STAMP): pyproject.toml
-	$(PYTHON) -m venv $(VENV)
+$(STAMP): pyproject.toml $(SOURCES)
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet '.[test]'
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -22,6 +24,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_build.py
+	$(BIN)/python benchmarks/bench_check.py
 
 clean:
 	rm -rf outputs/default

@@ -14,10 +14,10 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from typing import Any, Mapping
 
-from .errors import ParameterError
-from .units import INTERNAL_UNIT, format_quantity, parse_quantity
+from .errors import ParameterError, did_you_mean
+from .units import format_quantity, parse_quantity, unit_of
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class Param:
 
     @property
     def unit(self) -> str:
-        return INTERNAL_UNIT[self.kind]
+        return unit_of(self.kind)
 
     def allowed(self) -> str:
         lo = "(" if self.low_open else "["
@@ -57,7 +57,7 @@ def _p(key, kind, default, low, high, group, description, low_open=False, high_o
 
 #: Every parameter, in the order they are listed. The defaults of the three factors
 #: are the paper's optimum; the secondary defaults are starting points taken from
-#: commercial openers (see the README and ../shared/design/geometry.md).
+#: commercial openers (see docs/frame.md, "The parts").
 PARAMETERS: tuple[Param, ...] = (
     # --- the paper's three factors and the working depth
     _p("disk_diameter", "length", 344, 150, 800, "factors",
@@ -265,20 +265,13 @@ def design_from_mapping(values: Mapping[str, Any], base: Design | None = None,
             continue
         param = PARAMETER_BY_KEY.get(key)
         if param is None:
-            raise ParameterError(key, raw, f"unknown parameter{_suggest(key)}; "
+            raise ParameterError(key, raw, f"unknown parameter{did_you_mean(key, PARAMETER_BY_KEY)}; "
                                  "'opener-cad params' lists them", source)
         changes[key] = parse_quantity(raw, param.kind, key)
         sources[key] = source
     if name is not None:
         changes["name"] = name
     return dataclasses.replace(base, sources=sources, **changes)
-
-
-def _suggest(key: str, candidates: Iterable[str] | None = None) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(key, list(candidates or PARAMETER_BY_KEY), n=2)
-    return f" (did you mean {' or '.join(close)}?)" if close else ""
 
 
 def load_design_file(path: str, base: Design | None = None) -> Design:
@@ -303,7 +296,7 @@ def load_design_file(path: str, base: Design | None = None) -> Design:
             flat[key] = value
     for key, value in flat.items():
         if key != "name" and key not in PARAMETER_BY_KEY:
-            raise DesignFileError(str(path), f"unknown parameter '{key}'{_suggest(key)}",
+            raise DesignFileError(str(path), f"unknown parameter '{key}'{did_you_mean(key, PARAMETER_BY_KEY)}",
                                   _line_of(text, key))
         if isinstance(value, (list, dict)):
             raise DesignFileError(str(path), f"{key}: expected a value such as \"4 mm\"", _line_of(text, key))

@@ -8,6 +8,20 @@ can catch them the usual way, and they carry structured fields.
 
 from __future__ import annotations
 
+from typing import Iterable
+
+
+def did_you_mean(word: str, candidates: Iterable[str]) -> str:
+    """' (did you mean a or b?)' naming the nearest of ``candidates`` to ``word``, or '' when none is near.
+
+    The one "did you mean" of the program: error messages about unknown keys, measures,
+    rules and commands append it.
+    """
+    import difflib
+
+    close = difflib.get_close_matches(word, list(candidates), n=2)
+    return f" (did you mean {' or '.join(close)}?)" if close else ""
+
 
 class OpenerError(Exception):
     """Base class of every error that is the user's input, not a bug."""
@@ -67,3 +81,8 @@ class OutputError(OpenerError, OSError):
 
 class RuleDeckError(InputFileError):
     """A rule deck cannot be read or is malformed (unknown measure, bad unit, duplicate id, ...)."""
+
+
+class BuildFolderError(InputFileError):
+    """A folder given as a build output (``dem check``, ``dem liggghts``) is not one: no folder, no
+    ``manifest.json``, a manifest that is not opener-cad's, or a part file it lists is missing."""

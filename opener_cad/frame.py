@@ -1,10 +1,10 @@
-"""Closed-form geometry of the opener in the frame of geometry.md (numpy only).
+"""Closed-form geometry of the opener in the frame of docs/frame.md (numpy only).
 
 Frame: +x travel, +y to the left seen from behind, +z up; z = 0 the soil
 surface; y = 0 the plane of symmetry; x = 0 through the disk centres.
 Millimetres and degrees in, millimetres out.
 
-Construction (geometry.md): lay the left disk with its inner face in y = 0,
+Construction (docs/frame.md, "The construction"): lay the left disk with its inner face in y = 0,
 centre O, body on +y. The convergence point is m = O + R(sin b, 0, -cos b) and
 the rim tangent there u = (cos b, 0, sin b). Turn the disk by phi/2 about the
 line (m, u) so that its body stays on +y; mirror for the right disk; then move
@@ -212,7 +212,7 @@ def disk_outline_circles(design: Design) -> tuple[DiskCircle, ...]:
 
 
 def opener_frame(design: Design) -> OpenerFrame:
-    """The closed-form frame of ``design`` (geometry.md, construction steps 1-4)."""
+    """The closed-form frame of ``design`` (docs/frame.md, construction steps 1-4)."""
     R = design.radius
     th = np.radians(design.disk_angle) / 2
     b = np.radians(design.convergence_angle)

@@ -3,7 +3,7 @@
 The furrow is what the opener sweeps as it travels along x; its cross-section
 is the projection onto the y-z plane of every part below the soil surface. Its
 width at height z is the y-extent of the horizontal slice of all the placed
-meshes at that height, outer face to outer face (geometry.md, "The furrow").
+meshes at that height, outer face to outer face (docs/frame.md, "The furrow").
 
 The two widths are reported side by side and never forced to agree: the mesh
 width at the surface is two to three times b, because below the surface the

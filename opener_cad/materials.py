@@ -26,6 +26,22 @@ TABLE_1 = {
     "soil_bond_radius": (5.16, "mm", "Soil particle bonding radius"),
 }
 
+
+
+def youngs_modulus(shear_modulus_pa: float, poisson_ratio: float) -> float:
+    """E = 2 G (1 + nu) (Pa) of an isotropic elastic material from its shear modulus and Poisson's ratio.
+
+    Table 1 gives G and nu; Hertz contacts (LIGGGHTS, EDEM) take E.
+    """
+    return 2.0 * shear_modulus_pa * (1.0 + poisson_ratio)
+
+
+def table_1_youngs_moduli() -> dict[str, float]:
+    """``{"steel": E, "soil": E}`` (Pa) from Table 1."""
+    return {m: youngs_modulus(TABLE_1[f"{m}_shear_modulus"][0], TABLE_1[f"{m}_poisson_ratio"][0])
+            for m in ("steel", "soil")}
+
+
 #: The paper's simulation set-up.
 SOIL_BIN_MM = (1500.0, 500.0, 200.0)  # length (x) x width (y) x height (z)
 FORWARD_SPEED_M_S = 1.5

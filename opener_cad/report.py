@@ -3,15 +3,22 @@
 from __future__ import annotations
 
 import datetime as _dt
+from typing import TYPE_CHECKING
 
 from . import __version__
-from .design import PARAMETERS, Design
+from .design import PARAMETERS
+
+if TYPE_CHECKING:
+    from .build import BuildResult
+    from .mesh.mass import MassProperties
+    from .mesh.quality import MeshQuality
+    from .rules import CheckResult
 
 FRAME_TEXT = ("+x travel, +y left (seen from behind), +z up; z = 0 soil surface; y = 0 plane of symmetry; "
               "x = 0 through the inner-face centres; millimetres and degrees")
 
 CONVENTIONS = [
-    "Frame and construction of shared/design/geometry.md.",
+    "Frame and construction of docs/frame.md (in the opener-cad repository).",
     "The working depth h places the lowest point of the disk solids (thickness and bevel included) at z = -h.",
     "The disk centres at x = 0 are the centres of the inner faces (the faces that touch at m).",
     "disk_normals are outward: from each disk's inner face into its body, away from the plane of symmetry.",
@@ -39,24 +46,48 @@ def geometry_section(layout) -> dict:
     }
 
 
-def build_report(design: Design, layout, furrow, parts_section: dict, tolerances, units: str,
-                 files: dict) -> dict:
-    """Everything report.json holds. ``parts_section``: {name: figures}; ``files``: {role: file name}."""
+def part_figures(mass: MassProperties, mesh, quality: MeshQuality) -> dict:
+    """Exact (OCCT) and mesh figures of one part, and the mesh's verdict (:mod:`opener_cad.mesh.quality`)."""
+    closed = quality.watertight and quality.winding_consistent
     return {
+        "volume_mm3": mass.volume_mm3,
+        "mass_kg": mass.mass_kg,
+        "centre_of_mass_mm": mass.centre_of_mass_mm.tolist(),
+        # a mesh's volume is meaningless unless it is closed and consistently wound
+        "mesh_volume_mm3": float(mesh.volume) if closed else None,
+        "triangles": quality.triangles,
+        "watertight": quality.watertight,
+        "winding_consistent": quality.winding_consistent,
+        "outward_normals": quality.outward,
+        "mesh_valid": quality.valid,
+        "mesh_problems": list(quality.problems),
+    }
+
+
+def build_report(result: BuildResult, checks: CheckResult | None, files: dict) -> dict:
+    """Everything report.json holds. ``files``: {role: file name}, with ``parts_stl``: {part: file name}."""
+    design, tolerances = result.design, result.tolerances
+    parts = {name: {"file": files["parts_stl"][name],
+                    **part_figures(result.mass[name], result.meshes[name], result.quality[name])}
+             for name in result.parts}
+    report = {
         "tool": {"name": "opener-cad", "version": __version__},
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "design": design.name,
         "conventions": CONVENTIONS,
-        "units": {"internal": "mm, deg", "stl": units, "step": "mm"},
+        "units": {"internal": "mm, deg", "stl": result.units, "step": "mm"},
         "tolerances": {"mesh_deflection_mm": tolerances.mesh_deflection,
                        "angular_deflection_rad": tolerances.angular_deflection,
                        "profile_step_mm": tolerances.profile_step},
         "params": design.to_report(),
-        "geometry": geometry_section(layout),
-        "furrow": furrow.to_report(),
-        "parts": parts_section,
+        "geometry": geometry_section(result.parts.layout),
+        "furrow": result.furrow.to_report(),
+        "parts": parts,
         "files": files,
     }
+    if checks is not None:
+        report["rules"] = [v.to_dict() for v in checks.verdicts]
+    return report
 
 
 def _fmt(v, digits=4):
@@ -96,11 +127,12 @@ def report_markdown(report: dict) -> str:
             "eq. 20, b = D(1 - cos beta) sin(phi/2), is the gap between the inner-face rim points beta away "
             "from m; the mesh width is outer face to outer face of every part at that height. They are "
             "reported side by side and not expected to agree.", ""]
-    out += ["## Parts", "", "| part | file | volume | mass | triangles | watertight | outward normals |",
-            "|---|---|---:|---:|---:|---|---|"]
+    out += ["## Parts", "", "| part | file | volume | mass | triangles | watertight | outward normals | valid mesh |",
+            "|---|---|---:|---:|---:|---|---|---|"]
     for name, p in report["parts"].items():
+        valid = "yes" if p["mesh_valid"] else "no: " + "; ".join(p["mesh_problems"])
         out.append(f"| {name} | `{p['file']}` | {p['volume_mm3']:.0f} mm³ | {p['mass_kg']:.3f} kg | "
-                   f"{p['triangles']} | {_fmt(p['watertight'])} | {_fmt(p['outward_normals'])} |")
+                   f"{p['triangles']} | {_fmt(p['watertight'])} | {_fmt(p['outward_normals'])} | {valid} |")
     if "rules" in report:
         out += ["", "## Design rules", "", "| rule | severity | status | value | limit | message |",
                 "|---|---|---|---:|---|---|"]

@@ -1,23 +1,67 @@
-"""Quantities at the boundary: one pint registry, conversion to mm and degrees.
+"""Quantities at the boundary: the kinds of quantity, one pint registry, one parser, one formatter.
 
 Inside the program every length is a float in millimetres and every angle a
-float in degrees. Text from a person ("344 mm", "13.5 in", "0.22 rad", or a bare
-number read in the parameter's stated unit) is parsed here, once.
+float in degrees (areas in mm^2, volumes in mm^3). Text from a person ("344 mm",
+"13.5 in", "0.22 rad", "1 cm^3") is read here, once, by :func:`to_internal`;
+:func:`parse_quantity` is the same with the error naming a parameter. Values go
+back to people through :func:`format_quantity`. The units of the files the
+program writes (mm or m) are :data:`FILE_UNITS`.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from functools import lru_cache
 
-_NUMBER_FIRST = re.compile(r"^\s*[+-]?(\d|\.\d)")
 
-#: Units pint treats as dimensionless that are angles (pint has no angle dimension).
-_ANGLE_UNITS = {"radian", "degree", "arcminute", "arcsecond", "turn", "gradian", "milliradian"}
+@dataclass(frozen=True)
+class Kind:
+    """A kind of quantity: its internal unit, the pint unit and dimensionality behind it, an example."""
 
-#: The internal unit of each kind of quantity.
-INTERNAL_UNIT = {"length": "mm", "angle": "deg", "none": ""}
+    unit: str  # the internal unit as people write it ('' for a plain number)
+    pint_unit: str  # the same for pint
+    dimensionality: str  # '[length]', ... ; 'angle' for angles (pint has no angle dimension); '' for plain
+    example: str  # for messages: "a length such as '344 mm' or '13.5 in'"
+
+
+#: Every kind of quantity the program reads or prints.
+KINDS: dict[str, Kind] = {
+    "length": Kind("mm", "millimeter", "[length]", "a length such as '344 mm' or '13.5 in'"),
+    "angle": Kind("deg", "degree", "angle", "an angle such as '12.9 deg' or '0.22 rad'"),
+    "area": Kind("mm^2", "millimeter ** 2", "[length] ** 2", "an area such as '900 mm^2'"),
+    "volume": Kind("mm^3", "millimeter ** 3", "[length] ** 3", "a volume such as '0 mm^3'"),
+    "count": Kind("", "", "", "a whole number such as '0' or '200000'"),
+    "ratio": Kind("", "", "", "a plain number such as '2.5'"),
+}
+
+#: The units pint treats as dimensionless that are angles (pint has no angle dimension).
+ANGLE_UNITS = frozenset({"radian", "degree", "arcminute", "arcsecond", "turn", "gradian", "milliradian"})
+
+#: Units the mesh files (STL, OBJ) can be written in, and the factor from millimetres to each.
+FILE_UNITS: dict[str, float] = {"mm": 1.0, "m": 1e-3}
+
+
+class QuantityError(ValueError):
+    """Text that is not a quantity of the kind asked for; ``reason`` says why, in words."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+        super().__init__(reason)
+
+
+def check_file_units(units: str) -> None:
+    """Refuse units that mesh files cannot be written in (one-line :class:`ParameterError`)."""
+    if units not in FILE_UNITS:
+        from .errors import ParameterError
+
+        raise ParameterError("units", units, f"allowed are {', '.join(FILE_UNITS)}")
+
+
+def unit_of(kind: str) -> str:
+    """The internal unit of ``kind``: 'mm', 'deg', 'mm^2', 'mm^3', or '' for a plain number."""
+    return KINDS[kind].unit
 
 
 @lru_cache(maxsize=1)
@@ -25,40 +69,10 @@ def registry():
     """The program's single pint registry (built on first use: pint is slow to load)."""
     import pint
 
-    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
-    return ureg
+    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 
-def parse_quantity(text: object, kind: str, parameter: str = "value") -> float:
-    """Read ``text`` as a quantity of ``kind`` ('length', 'angle' or 'none').
-
-    Returns the magnitude in the internal unit (mm, deg). A bare number is read
-    in the internal unit. Raises :class:`~opener_cad.errors.ParameterError`
-    naming ``parameter`` for text that is not a number with a fitting unit, and
-    for NaN or infinite values.
-    """
-    from .errors import ParameterError
-
-    expected = {"length": "a length such as '344 mm' or '13.5 in'",
-                "angle": "an angle such as '12.9 deg' or '0.22 rad'",
-                "none": "a plain number"}[kind]
-    if isinstance(text, bool):
-        raise ParameterError(parameter, text, f"expected {expected}")
-    if isinstance(text, (int, float)):
-        value = float(text)
-    else:
-        s = str(text).strip()
-        if not s:
-            raise ParameterError(parameter, repr(text), f"expected {expected}")
-        try:
-            value = float(s)
-        except ValueError:
-            value = _parse_with_unit(s, kind, parameter, expected)
-    if math.isnan(value) or math.isinf(value):
-        raise ParameterError(parameter, text, f"expected a finite number, {expected}")
-    return value
-
-
+_NUMBER_FIRST = re.compile(r"^\s*[+-]?(\d|\.\d)")
 _IN_UNIT = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za-z^0-9]+)\s*$")
 
 
@@ -74,49 +88,85 @@ def in_internal_unit(text: str, unit: str) -> float | None:
     return None
 
 
-def _parse_with_unit(s: str, kind: str, parameter: str, expected: str) -> float:
-    from .errors import ParameterError
-    import pint
+def to_internal(text: object, kind: str, bare_number: bool = True) -> float:
+    """``text`` as a quantity of ``kind``, in the kind's internal unit.
 
-    fast = in_internal_unit(s, INTERNAL_UNIT[kind]) if INTERNAL_UNIT[kind] else None
+    A bare number (``344``, ``"344"``) is read in the internal unit when
+    ``bare_number``; otherwise it is refused for a kind with a unit (rule decks
+    ask for the unit inline). Raises :class:`QuantityError` for anything else that
+    is not a finite quantity of the kind.
+    """
+    spec = KINDS[kind]
+    if isinstance(text, bool) or not isinstance(text, (int, float, str)):
+        raise QuantityError(f"{text!r} is not a quantity; expected {spec.example}")
+    if isinstance(text, str):
+        s = text.strip()
+        if not s:
+            raise QuantityError(f"{text!r} is not a quantity; expected {spec.example}")
+        try:
+            number: float | None = float(s)
+        except ValueError:
+            number = None
+    else:
+        s, number = repr(text), float(text)
+    if number is not None:
+        if spec.unit and not bare_number:
+            raise QuantityError(f"bare number {s}: write the unit inline, e.g. {spec.example}")
+        return _finite(number, spec)
+    if not spec.unit:
+        raise QuantityError(f"'{s}': a {kind} is a plain number, expected {spec.example}")
+    fast = in_internal_unit(s, spec.unit)
     if fast is not None:
-        return fast
+        return _finite(fast, spec)
     if not _NUMBER_FIRST.match(s):
-        raise ParameterError(parameter, s, f"not a number with a unit; expected {expected}")
+        raise QuantityError(f"'{s}' is not a number with a unit; expected {spec.example}")
+    return _finite(_with_pint(s, kind, spec), spec)
 
+
+def _with_pint(s: str, kind: str, spec: Kind) -> float:
     ureg = registry()
     try:
-        q = ureg.Quantity(s)
-    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, ValueError,
-            TypeError, AttributeError, SyntaxError, KeyError, IndexError) as exc:
-        raise ParameterError(parameter, s, f"not a quantity ({_short(exc)}); expected {expected}") from None
+        q = ureg.Quantity(s.replace("^", "**"))
     except Exception as exc:  # pint's parser raises a zoo of types on junk
-        raise ParameterError(parameter, s, f"not a quantity ({_short(exc)}); expected {expected}") from None
-    if not isinstance(q, ureg.Quantity):
-        raise ParameterError(parameter, s, f"expected {expected}")
-    magnitude = q.magnitude
-    if not isinstance(magnitude, (int, float)):
-        raise ParameterError(parameter, s, f"expected {expected}")
-    if kind == "length":
-        if not q.check("[length]"):
-            raise ParameterError(parameter, s, f"wrong unit '{q.units:~}': expected {expected}")
-        return float(q.to("mm").magnitude)
-    if kind == "angle":
-        if str(q.units) not in _ANGLE_UNITS:
-            raise ParameterError(parameter, s, f"wrong unit '{q.units:~}': expected {expected}")
-        return float(q.to("deg").magnitude)
-    if not q.dimensionless:
-        raise ParameterError(parameter, s, f"wrong unit '{q.units:~}': expected {expected}")
-    return float(q.to("dimensionless").magnitude)
+        detail = str(exc).strip().splitlines()[0][:80] if str(exc).strip() else type(exc).__name__
+        raise QuantityError(f"bad unit or number in '{s}' ({detail}); expected {spec.example}") from None
+    if not isinstance(q, ureg.Quantity) or not isinstance(q.magnitude, (int, float)):
+        raise QuantityError(f"'{s}' is not a single quantity; expected {spec.example}")
+    is_angle = str(q.units) in ANGLE_UNITS
+    if spec.dimensionality == "angle":
+        ok = is_angle
+    else:
+        ok = not q.dimensionless and q.check(spec.dimensionality)
+    if not ok:
+        found = "an angle" if is_angle else f"in '{q.units:~}'"
+        raise QuantityError(f"wrong unit: '{s}' is {found}, not {'an' if kind[0] in 'aeiou' else 'a'} {kind}; "
+                            f"expected {spec.example}")
+    return float(q.to(spec.pint_unit).magnitude)
 
 
-def _short(exc: Exception) -> str:
-    text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-    return text[:80]
+def _finite(value: float, spec: Kind) -> float:
+    if math.isnan(value) or math.isinf(value):
+        raise QuantityError(f"{value} is not a finite number; expected {spec.example}")
+    return value
 
 
-def format_quantity(value: float, kind: str, digits: int = 4) -> str:
-    """'344 mm', '12.9 deg': a value in the internal unit, for people."""
-    unit = INTERNAL_UNIT[kind]
-    text = f"{value:.{digits}g}"
+def parse_quantity(text: object, kind: str, parameter: str = "value") -> float:
+    """:func:`to_internal` for a named parameter (bare numbers in the internal unit).
+
+    Raises :class:`~opener_cad.errors.ParameterError` naming ``parameter``.
+    """
+    try:
+        return to_internal(text, kind)
+    except QuantityError as exc:
+        from .errors import ParameterError
+
+        raise ParameterError(parameter, text if str(text).strip() else repr(text), exc.reason) from None
+
+
+def format_quantity(value: float | None, kind: str, digits: int = 4) -> str:
+    """'344 mm', '12.9 deg', '0 mm^3', '3' (a count), 'n/a' (None or NaN): a value for people."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "n/a"
+    unit = unit_of(kind)
+    text = f"{int(round(value))}" if kind == "count" else f"{value:.{digits}g}"
     return f"{text} {unit}" if unit else text

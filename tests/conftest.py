@@ -30,7 +30,7 @@ def default_build(default_design):
 @pytest.fixture(scope="session")
 def default_output(default_design, tmp_path_factory):
     """The default design written by build_to_folder into a temporary folder."""
-    from opener_cad.build import build_to_folder
+    from opener_cad.pipeline import build_to_folder
 
     out = tmp_path_factory.mktemp("build") / "default"
     build_to_folder(default_design, out)

@@ -145,7 +145,7 @@ def test_furrow_table_and_json_agree_with_the_build(default_build):
     fr = default_build.furrow
     assert f"{fr.eq20_width_mm:.2f} mm" in text.stdout
     assert f"{fr.surface_width_mm:.2f} mm" in text.stdout
-    data = json.loads(run("furrow", "--json").stdout)
+    data = json.loads(run("furrow", "--format", "json").stdout)
     assert data["eq20_width_mm"] == pytest.approx(fr.eq20_width_mm)
     assert data["surface_width_mm"] == pytest.approx(fr.surface_width_mm)
     assert data["area_mm2"] == pytest.approx(fr.area_mm2)

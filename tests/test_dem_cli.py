@@ -47,7 +47,7 @@ def test_check_fails_on_a_sliver_mesh(runner, default_output, tmp_path):
     import shutil
 
     from opener_cad.exporters.stl import write_stl
-    from opener_cad.mesh import tessellate
+    from opener_cad.mesh.occt import tessellate
     from opener_cad.parts import build_parts
     from opener_cad.design import Design
 
@@ -122,7 +122,7 @@ def test_deck_for_a_folder_without_manifest(runner, tmp_path):
 def test_a_build_in_metres_gives_metre_files_and_a_deck_without_scaling(runner, tmp_path):
     import numpy as np
 
-    from opener_cad.build import build_to_folder
+    from opener_cad.pipeline import build_to_folder
     from opener_cad.design import Design
     from opener_cad.exporters.obj import read_obj
 

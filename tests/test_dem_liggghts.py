@@ -49,7 +49,8 @@ def _steps_into_soil(manifest, dt):
 
 @pytest.fixture(scope="module")
 def run(default_output, tmp_path_factory):
-    from opener_cad.dem.liggghts import DeckOptions, plan_deck, write_liggghts_deck  # noqa: F401
+    from opener_cad.dem.liggghts import DeckOptions
+    from opener_cad.pipeline import write_liggghts_deck
 
     exe = _liggghts()
     manifest = json.loads((default_output / "manifest.json").read_text())
@@ -118,7 +119,8 @@ def test_translation_first_so_the_rotation_origin_travels_with_the_disk(run):
 
 
 def test_the_deck_runs_unchanged_under_mpi(default_output, tmp_path):
-    from opener_cad.dem.liggghts import DeckOptions, log_problems, write_liggghts_deck
+    from opener_cad.dem.liggghts import DeckOptions, log_problems
+    from opener_cad.pipeline import write_liggghts_deck
 
     exe = _liggghts()
     mpirun = shutil.which("mpirun")
@@ -140,10 +142,11 @@ def test_the_log_check_catches_a_sliver_mesh(default_output, tmp_path):
     """The same deck with OCCT's plain bracket tessellation (0.016 deg slivers): LIGGGHTS complains."""
     import shutil as sh
 
-    from opener_cad.dem.liggghts import DeckOptions, log_problems, write_liggghts_deck
+    from opener_cad.dem.liggghts import DeckOptions, log_problems
+    from opener_cad.pipeline import write_liggghts_deck
     from opener_cad.design import Design
     from opener_cad.exporters.stl import write_stl
-    from opener_cad.mesh import tessellate
+    from opener_cad.mesh.occt import tessellate
     from opener_cad.parts import build_parts
 
     exe = _liggghts()

@@ -160,7 +160,7 @@ def test_rolling_sense_and_speed(manifest, default_build, default_design):
 
 
 def test_obj_and_stl_hold_the_same_triangles(manifest, default_output):
-    from opener_cad.dem.mesh_quality import read_binary_stl
+    from opener_cad.exporters.stl import read_binary_stl
     from opener_cad.exporters.obj import read_obj
 
     for p in manifest["parts"]:
@@ -171,7 +171,7 @@ def test_obj_and_stl_hold_the_same_triangles(manifest, default_output):
 
 
 def test_manifest_reports_each_mesh_and_its_verdict(manifest, default_build):
-    from opener_cad.dem.mesh_quality import check_mesh
+    from opener_cad.mesh.quality import stored_quality as check_mesh
 
     for name, mesh in default_build.meshes.items():
         m = _part(manifest, name)["mesh"]

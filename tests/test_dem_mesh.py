@@ -13,8 +13,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from opener_cad.dem.mesh_quality import (LIGGGHTS_WARN_ANGLE_DEG, check_stl_file, check_triangles,
-                                         read_binary_stl, stl_header_ok)
+from opener_cad.exporters.stl import read_binary_stl, stl_header_ok
+from opener_cad.mesh.quality import mesh_quality as check_triangles
+from opener_cad.tolerances import DEFAULT_TOLERANCES as TOL
+
+LIGGGHTS_WARN_ANGLE_DEG = TOL.min_triangle_angle
+
+
+def check_stl_file(path):
+    """(quality, header ok) of a binary STL in mm, as `opener-cad dem check` judges it."""
+    header, tri = read_binary_stl(path)
+    return check_triangles(tri), stl_header_ok(header)
 
 TETRA = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
 TETRA_FACES = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
@@ -30,9 +39,9 @@ def _tetra():
 
 def test_closed_tetrahedron_passes():
     q = check_triangles(_tetra())
-    assert q.passes, q.problems()
+    assert q.valid, q.problems
     assert q.max_neighbours == 3
-    assert q.volume == pytest.approx(1 / 6, rel=1e-12)
+    assert q.volume_mm3 == pytest.approx(1 / 6, rel=1e-12)
 
 
 def test_inverted_open_duplicate_and_sliver_meshes_are_caught():
@@ -40,7 +49,7 @@ def test_inverted_open_duplicate_and_sliver_meshes_are_caught():
     assert not check_triangles(inverted).outward
     assert not check_triangles(_tetra()[:3]).watertight
     dup = check_triangles(np.concatenate([_tetra(), _tetra()[:1]]))
-    assert dup.duplicates == 1 and not dup.passes
+    assert dup.duplicates == 1 and not dup.valid
     sliver = np.array([[[0, 0, 0], [100, 0, 0], [50, 0.1, 0]]], dtype=float)  # angles 0.11 deg
     q = check_triangles(sliver)
     assert q.below_warn_angle == 1 and q.below_curvature == 1
@@ -64,12 +73,12 @@ def test_header_rule():
 
 def test_occt_default_tessellation_fails_the_rule_that_the_dem_mesh_passes(default_build):
     """The reason for the mesher: OCCT's flat faces have slivers far below 0.5 deg."""
-    from opener_cad.mesh import tessellate
-    from opener_cad.dem.mesh_quality import check_mesh
+    from opener_cad.mesh.occt import tessellate
+    from opener_cad.mesh.quality import stored_quality as check_mesh
 
     plain = check_mesh(tessellate(default_build.parts["bracket"]))
     assert plain.below_warn_angle > 0
-    assert check_mesh(default_build.meshes["bracket"]).passes
+    assert check_mesh(default_build.meshes["bracket"]).valid
 
 
 def test_every_exported_stl_passes_and_has_a_safe_header(default_output):
@@ -80,7 +89,7 @@ def test_every_exported_stl_passes_and_has_a_safe_header(default_output):
         path = default_output / part["file"]
         q, header_ok = check_stl_file(path)
         assert header_ok, part["name"]
-        assert q.passes, (part["name"], q.problems())
+        assert q.valid, (part["name"], q.problems)
         assert q.min_angle_deg >= 2.0, part["name"]  # "a few degrees", not just LIGGGHTS' 0.5
         header, _ = read_binary_stl(path)
         first_line = header.split(b"\n")[0]
@@ -96,7 +105,7 @@ def test_header_of_a_solid_named_part_is_still_binary():
     assert stl_header_ok(data[:80])
     assert data[:80].count(b"\n") == 1 and b'"' not in data[:80]
     assert check_triangles(np.frombuffer(data[84:], dtype=[("n", "<f4", (3,)), ("v", "<f4", (3, 3)),
-                                                           ("a", "<u2")])["v"]).passes
+                                                           ("a", "<u2")])["v"]).valid
 
 
 # ---------------------------------------------------------------------------
@@ -105,7 +114,7 @@ def test_header_of_a_solid_named_part_is_still_binary():
 
 def _mesh_and_check(design, max_edge=None):
     """{part: (solid, mesh, quality of the binary STL as written)}."""
-    from opener_cad.dem.remesh import dem_mesh
+    from opener_cad.mesh.remesh import dem_mesh
     from opener_cad.exporters.stl import stl_bytes
     from opener_cad.parts import build_parts
     from opener_cad.tolerances import DEFAULT_TOLERANCES
@@ -128,11 +137,11 @@ def test_dem_meshes_pass_over_the_paper_ranges(D, phi, beta):
 
     design = Design(disk_diameter=D, disk_angle=phi, convergence_angle=beta)
     for name, (solid, mesh, q) in _mesh_and_check(design).items():
-        assert q.passes, (name, D, phi, beta, q.problems())
+        assert q.valid, (name, D, phi, beta, q.problems)
         assert q.min_angle_deg > LIGGGHTS_WARN_ANGLE_DEG
         # within the deflection: the volume differs by at most deflection x area
         area = solid.Area()
-        assert abs(q.volume - solid.Volume()) <= 0.05 * area, name
+        assert abs(q.volume_mm3 - solid.Volume()) <= 0.05 * area, name
 
 
 @pytest.mark.parametrize("corner", [(320, 10, 55), (400, 20, 75)])
@@ -142,7 +151,7 @@ def test_dem_meshes_pass_at_the_corners(corner):
     D, phi, beta = corner
     design = Design(disk_diameter=D, disk_angle=phi, convergence_angle=beta)
     for name, (_, _, q) in _mesh_and_check(design).items():
-        assert q.passes, (name, corner, q.problems())
+        assert q.valid, (name, corner, q.problems)
 
 
 def test_vertices_lie_within_the_deflection_of_the_exact_surface(default_build):
@@ -163,20 +172,20 @@ def test_vertices_lie_within_the_deflection_of_the_exact_surface(default_build):
 
 
 def test_max_edge_budget_is_respected_and_costs_triangles(default_build):
-    from opener_cad.dem.mesh_quality import check_mesh
-    from opener_cad.dem.remesh import dem_mesh
+    from opener_cad.mesh.quality import stored_quality as check_mesh
+    from opener_cad.mesh.remesh import dem_mesh
 
     solid = default_build.parts["disk_left"]
     free = check_mesh(default_build.meshes["disk_left"])
     capped = check_mesh(dem_mesh(solid, default_build.tolerances, max_edge=12.0))
-    assert free.max_edge > 12.0
-    assert capped.max_edge <= 12.0 * (1 + 1e-6)
+    assert free.max_edge_mm > 12.0
+    assert capped.max_edge_mm <= 12.0 * (1 + 1e-6)
     assert capped.triangles > free.triangles
-    assert capped.passes, capped.problems()
+    assert capped.valid, capped.problems
 
 
 def test_max_edge_of_zero_is_refused():
-    from opener_cad.dem.remesh import dem_mesh
+    from opener_cad.mesh.remesh import dem_mesh
     from opener_cad.errors import ParameterError
 
     with pytest.raises(ParameterError):

@@ -217,15 +217,15 @@ def test_cli_fit_text_json_markdown(tmp_path):
     assert [f["response"] for f in data["fits"]] == [Y1, Y2]
     model = data["fits"][0]["anova"][0]
     assert model["source"] == "Model" and model["df"] == 9 and abs(model["f_value"] - 20.66) < 0.005
-    md = runner.invoke(app, ["doe", "fit", path, "--format", "markdown", "--response", "Y2"])
+    md = runner.invoke(app, ["doe", "fit", path, "--format", "md", "--response", "Y2"])
     assert md.exit_code == 0 and "| Source |" in md.output and Y1 not in md.output
     out = tmp_path / "fit.md"
-    r = runner.invoke(app, ["doe", "fit", path, "--format", "markdown", "--out", str(out)])
+    r = runner.invoke(app, ["doe", "fit", path, "--format", "md", "--out", str(out)])
     assert r.exit_code == 0 and out.read_text().startswith("## Response")
     again = runner.invoke(app, ["doe", "fit", path, "--out", str(out)])
     assert again.exit_code == 2 and "--force" in again.output
     bad = runner.invoke(app, ["doe", "fit", path, "--format", "xml"])
-    assert bad.exit_code == 2 and "allowed are text, json, markdown" in bad.output
+    assert bad.exit_code == 2 and "allowed are text, json, md" in bad.output
 
 
 def test_cli_example_is_table3():

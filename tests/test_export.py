@@ -9,7 +9,8 @@ import trimesh
 from kernel_helpers import exact_bounds
 from oracles import disk_volume, placed_left_disk
 
-from opener_cad.build import build_design, build_to_folder, write_build
+from opener_cad.build import build_design
+from opener_cad.pipeline import build_outputs, build_to_folder, write_outputs
 from opener_cad.design import PARAMETERS, Design
 from opener_cad.errors import OutputExistsError
 from opener_cad.exporters.step import read_assembly_step
@@ -120,34 +121,36 @@ def test_units_m_scales_the_stl(tmp_path, default_design, default_output):
 
 def test_existing_output_is_not_overwritten_without_force(tmp_path, default_design, default_build):
     out = tmp_path / "d"
-    write_build(default_build, out)
+    write_outputs(build_outputs(default_design), out)
     before = (out / "report.json").read_bytes()
     with pytest.raises(OutputExistsError):
         build_to_folder(default_design, out)
     assert (out / "report.json").read_bytes() == before
-    report = build_to_folder(default_design.replace(disk_angle=15.0), out, force=True)
+    report = build_to_folder(default_design.replace(disk_angle=15.0), out, force=True).report
     assert report["params"]["disk_angle"]["value"] == 15.0
     assert load_report(out)["params"]["disk_angle"]["value"] == 15.0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d"]
 
 
-def test_a_failed_write_leaves_nothing(tmp_path, default_build, monkeypatch):
+def test_a_failed_write_leaves_nothing(tmp_path, default_design, monkeypatch):
     import opener_cad.exporters.png as png
+
+    outputs = build_outputs(default_design)
 
     def broken(path, figure):
         raise RuntimeError("disk full")
 
     monkeypatch.setattr(png, "write_png", broken)
     with pytest.raises(RuntimeError):
-        write_build(default_build, tmp_path / "new")
+        write_outputs(outputs, tmp_path / "new")
     assert list(tmp_path.iterdir()) == []
     # and an existing folder survives a failed forced rebuild untouched
     monkeypatch.undo()
-    write_build(default_build, tmp_path / "old")
+    write_outputs(outputs, tmp_path / "old")
     before = sorted((p.name, p.read_bytes()) for p in (tmp_path / "old").iterdir())
     monkeypatch.setattr(png, "write_png", broken)
     with pytest.raises(RuntimeError):
-        write_build(default_build, tmp_path / "old", force=True)
+        write_outputs(outputs, tmp_path / "old", force=True)
     assert sorted((p.name, p.read_bytes()) for p in (tmp_path / "old").iterdir()) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["old"]
 

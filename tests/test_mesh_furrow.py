@@ -11,7 +11,6 @@ from opener_cad.build import build_design
 from opener_cad.design import Design
 from opener_cad.frame import eq20_width
 from opener_cad.furrow import profile_heights
-from opener_cad.mesh import mesh_figures
 from opener_cad.tolerances import Tolerances
 
 
@@ -23,8 +22,10 @@ def mesh_volume_tolerance(mesh, deflection):
 def check_meshes(result):
     dfl = result.tolerances.mesh_deflection
     for name, mesh in result.meshes.items():
-        fig = mesh_figures(mesh)
-        assert fig["watertight"] and fig["winding_consistent"] and fig["outward_normals"], name
+        q = result.quality[name]
+        assert q.valid, (name, q.problems)
+        # trimesh's own closure and winding tests agree (an independent computation)
+        assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0, name
         exact = result.parts[name].Volume()
         assert abs(mesh.volume - exact) <= mesh_volume_tolerance(mesh, dfl), name
         # every vertex lies on the exact surface: inside the exact bounding box grown by a hair

@@ -1,16 +1,41 @@
-"""The package metadata lists every subpackage and ships the rule decks."""
+"""The package metadata lists every subpackage and data folder, ships the rule decks, and builds without a warning."""
 
+import subprocess
+import sys
 import tomllib
+import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
 
 
-def test_every_subpackage_is_listed_in_pyproject():
-    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
-    listed = set(config["packages"])
+def test_every_subpackage_and_data_folder_is_listed_in_pyproject():
+    listed = set(CONFIG["packages"])
     found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "opener_cad").rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
-    assert config["package-dir"]["opener_cad.decks"] == "rules"
-    assert "*.toml" in config["package-data"]["opener_cad.decks"]
+    # folders that hold data files are packages too (else setuptools warns that they are not listed)
+    data = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "opener_cad").rglob("*")
+            if p.is_file() and p.suffix in (".csv", ".toml")}
+    assert data <= listed, sorted(data - listed)
+    assert CONFIG["package-dir"]["opener_cad.decks"] == "rules"
+    assert "*.toml" in CONFIG["package-data"]["opener_cad.decks"]
+    assert "*.toml" in CONFIG["package-data"]["opener_cad.decks.examples"]
     assert (ROOT / "rules" / "default.toml").is_file()
+
+
+def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(tmp_path):
+    """What `pip install .` does first: build the wheel (setuptools in pip's isolated build env)."""
+    done = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-w",
+                           str(tmp_path), str(ROOT)], capture_output=True, text=True)
+    output = done.stdout + done.stderr
+    assert done.returncode == 0, output
+    warnings = [line for line in output.splitlines() if "warn" in line.lower()]
+    assert not warnings, "\n".join(warnings)
+    (wheel,) = tmp_path.glob("opener_cad-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    expected = {"opener_cad/decks/default.toml", "opener_cad/decks/examples/strict.toml",
+                "opener_cad/data/bbd_table3.csv", "opener_cad/cli/__main__.py", "opener_cad/mesh/remesh.py"}
+    assert expected <= names, sorted(expected - names)
+    modules = {str(p.relative_to(ROOT)) for p in (ROOT / "opener_cad").rglob("*.py")}
+    assert modules <= names, sorted(modules - names)

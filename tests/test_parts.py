@@ -129,7 +129,7 @@ def test_too_thick_seed_baffle_is_built_as_asked_not_hidden():
 @given(st.floats(150, 800), st.floats(0.5, 59.5), st.floats(20, 85), st.floats(1, 200))
 def test_whole_allowed_range_builds_or_is_refused_cleanly(D, phi, beta, h):
     from opener_cad.errors import ParameterError
-    from opener_cad.mesh import tessellate
+    from opener_cad.mesh.occt import tessellate
 
     try:
         design = Design(disk_diameter=D, disk_angle=phi, convergence_angle=beta, depth=h)

@@ -13,7 +13,7 @@ from opener_cad.cli import app
 from opener_cad.errors import RuleDeckError
 from opener_cad.rules.catalogue import MEASURE_BY_KEY
 from opener_cad.rules.deck import DECK_DIR, SEVERITIES, load_deck
-from opener_cad.rules.quantities import parse_limit
+from opener_cad.units import QuantityError, to_internal
 
 HEADER = "format = 1\n"
 GOOD_RULE = """
@@ -62,6 +62,11 @@ def test_default_deck_is_complete():
     assert deck.rule("furrow.kernel_width").min == 10
 
 
+def parse_limit(text, kind):
+    """A limit as the deck reads it: units inline (a bare number only for the plain kinds)."""
+    return to_internal(text, kind, bare_number=False)
+
+
 def test_limits_read_with_their_units():
     assert parse_limit("0.0625 in", "length") == pytest.approx(1.5875)
     assert parse_limit("0.35 rad", "angle") == pytest.approx(20.0535228, rel=1e-6)
@@ -69,7 +74,7 @@ def test_limits_read_with_their_units():
     assert parse_limit("0", "count") == 0
     for bad, kind in (("1.6", "length"), (1.6, "length"), ("1.6 mm", "angle"), ("20 deg", "length"),
                       ("1 mm^2", "volume"), ("3 mm", "count"), ("1.6 furlongz", "length"), ("abc", "length")):
-        with pytest.raises(ValueError):
+        with pytest.raises(QuantityError):
             parse_limit(bad, kind)
 
 

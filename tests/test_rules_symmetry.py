@@ -13,9 +13,9 @@ from opener_cad.rules.measures import compute_measures
     Design(bracket_thickness=40, soil_baffle_clearance=0.5),
 ], ids=["default", "fat seed baffle", "thick bracket"])
 def test_mirrored_measures_equal_measured_ones(design):
-    r = build_design(design, rules=False)
-    fast = compute_measures(design, r.parts, r.meshes, r.furrow, r.tolerances, mirror_symmetric=True)
-    full = compute_measures(design, r.parts, r.meshes, r.furrow, r.tolerances, mirror_symmetric=False)
+    r = build_design(design)
+    fast = compute_measures(r, mirror_symmetric=True)
+    full = compute_measures(r, mirror_symmetric=False)
     assert fast.measures.keys() == full.measures.keys()
     for key, m in full.measures.items():
         f = fast.measures[key]

@@ -145,22 +145,6 @@ def test_closed_form_disagreement_fails_and_inapplicable_closed_form_skips():
     assert v.status == "skip" and skipped.exit_code == 0
 
 
-def test_broken_mesh_fails_mesh_validity():
-    from opener_cad.build import build_design
-    from opener_cad.rules import check_build
-
-    result = build_design(Design(), rules=False)
-    mesh = result.meshes["seed_baffle"].copy()
-    mesh.update_faces([i for i in range(len(mesh.faces)) if i != 0])  # a hole
-    broken = dataclasses.replace(result, meshes={**result.meshes, "seed_baffle": mesh})
-    checks = check_build(broken, with_fixes=False)
-    assert failed(checks) == {"mesh.valid"}
-    v = next(v for v in checks.verdicts if v.rule_id == "mesh.valid")
-    assert v.parts == ("seed_baffle",)
-    detail = checks.measures["mesh.defective_parts"].detail["parts"]["seed_baffle"]
-    assert detail["watertight"] is False
-
-
 def test_switched_off_rule_is_skipped():
     deck = load_deck()
     rules = tuple(dataclasses.replace(r, enabled=False) if r.id == "seed_baffle.disk_clearance" else r

@@ -38,11 +38,11 @@ def test_bad_quantities_name_the_parameter(text, kind):
 @pytest.mark.parametrize("text, kind", [("1.6 mm", "length"), ("-3e2 mm", "length"), (".5 deg", "angle"),
                                         ("20deg", "angle"), ("0 mm", "length"), ("1.25E-3 mm", "length")])
 def test_fast_path_for_internal_units_agrees_with_pint(text, kind):
-    from opener_cad.units import INTERNAL_UNIT, in_internal_unit, registry
+    from opener_cad.units import in_internal_unit, registry, unit_of
 
-    fast = in_internal_unit(text, INTERNAL_UNIT[kind])
+    fast = in_internal_unit(text, unit_of(kind))
     assert fast is not None
-    slow = registry().Quantity(text).to(INTERNAL_UNIT[kind]).magnitude
+    slow = registry().Quantity(text).to(unit_of(kind)).magnitude
     assert fast == pytest.approx(slow, rel=1e-15)
     assert parse_quantity(text, kind, "x") == fast
 

@@ -1,6 +1,8 @@
-"""A runnable LIGGGHTS-PUBLIC 3.8 input deck for a build folder (pure text, plus its writer).
+"""A runnable LIGGGHTS-PUBLIC 3.8 input deck for a build folder (pure text), and reading its results.
 
-The deck, from ``manifest.json``:
+:func:`plan_deck` works out the numbers, :func:`deck_text` writes the deck and
+:func:`deck_readme` the README beside it (both text; :func:`opener_cad.pipeline.write_liggghts_deck`
+has them written into the deck folder). The deck, from ``manifest.json``:
 
 - SI units; a soil bed of monodisperse spheres (atom type 1) on a simple cubic
   lattice in the paper's bin, optionally shrunk by ``scale``, with frictional
@@ -32,15 +34,18 @@ import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 
 from ..errors import ParameterError
+from ..materials import TABLE_1, table_1_youngs_moduli
+from ..units import FILE_UNITS
 
 DECK_FILE = "in.opener"
+README_FILE = "README.md"
 FORCES_FILE = "forces.txt"
 LOG_FILE = "log.liggghts"
-UNIT_TO_M = {"mm": 1e-3, "m": 1.0}
 #: Fraction of the Rayleigh time used as the time step (LIGGGHTS' check warns above DT_CHECK_FRACTION).
 DT_FRACTION = 0.1
 DT_CHECK_FRACTION = 0.2
@@ -56,7 +61,7 @@ class DeckOptions:
     particle_diameter_mm: float = 10.0
     steps: int | None = None  # motion steps; None: until the disks have crossed the soil
     settle_time_s: float = 0.05
-    output_every: int = 20
+    output_every: int = 20  # steps between two lines of forces.txt (at most the motion's steps)
 
     def __post_init__(self):
         if not (0 < self.scale <= 1.0):
@@ -68,11 +73,7 @@ class DeckOptions:
         if not (self.settle_time_s >= 0):
             raise ParameterError("settle_time", self.settle_time_s, "must be at least 0 s")
         if not (self.output_every >= 1):
-            raise ParameterError("output_every", self.output_every, "must be at least 1")
-
-
-def youngs_modulus(shear_modulus_pa: float, poisson_ratio: float) -> float:
-    return 2.0 * shear_modulus_pa * (1.0 + poisson_ratio)
+            raise ParameterError("output_every", self.output_every, "must be a whole number of at least 1")
 
 
 def rayleigh_time(radius_m: float, density: float, shear_modulus: float, poisson: float) -> float:
@@ -93,25 +94,28 @@ class DeckPlan:
     motion_steps: int
     particles: int
     speed_m_s: float
+    output_every: int  # steps between two lines of forces.txt
     notes: tuple
 
 
-def plan_deck(manifest: dict, meshes_bounds_mm: np.ndarray, options: DeckOptions) -> DeckPlan:
-    """Sizes, time step and step counts. ``meshes_bounds_mm``: (2, 3) bounds of all parts at t = 0."""
-    from ..materials import TABLE_1
-
+def plan_deck(manifest: dict, points_mm: Mapping[str, np.ndarray], options: DeckOptions) -> DeckPlan:
+    """Sizes, time step and step counts. ``points_mm``: {part: corners (n, 3) in mm} at t = 0, as the
+    mesh files hold them (:func:`opener_cad.dem.folder.part_points`)."""
+    pts = np.vstack(list(points_mm.values()))
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    below = pts[pts[:, 2] <= 0]
+    # the half-width of what reaches below the surface sets the narrowest bin (60 mm when nothing does)
+    below_y = float(np.abs(below[:, 1]).max()) if len(below) else 60.0
     sb = manifest["soil_bin"]
     length, width, depth = (float(v) for v in sb["size_mm"])
     d = options.particle_diameter_mm
     depth_h = float(manifest["frame"]["working_depth_mm"])
     rear, front = (float(v) for v in sb["opener_below_surface_x_range_mm"])
-    lo, hi = np.asarray(meshes_bounds_mm, dtype=float)
     notes = []
     s = options.scale
     L, W, H = s * length, s * width, s * depth
     # limits that keep the shrunk bin meaningful
     min_l = (front - rear) + 2 * 20.0 + 8 * d
-    below_y = float(manifest.get("_below_surface_half_width_mm", 60.0))
     min_w = 2 * below_y + 4 * d
     min_h = depth_h + 2 * d
     for name, val, low in (("length", L, min_l), ("width", W, min_w), ("depth", H, min_h)):
@@ -144,7 +148,8 @@ def plan_deck(manifest: dict, meshes_bounds_mm: np.ndarray, options: DeckOptions
               min(lo[2], bin_mm[4]) - margin, max(hi[2], 0.0) + margin)
     mm = 1e-3
     return DeckPlan(tuple(x * mm for x in bin_mm), tuple(x * mm for x in soil_mm), tuple(x * mm for x in box_mm),
-                    d * mm, dt, settle, motion, particles, v, tuple(notes))
+                    d * mm, dt, settle, motion, particles, v, max(1, min(options.output_every, motion)),
+                    tuple(notes))
 
 
 def _g(x: float) -> str:
@@ -153,10 +158,8 @@ def _g(x: float) -> str:
 
 def deck_text(manifest: dict, plan: DeckPlan, mesh_dir: str = "..") -> str:
     """The LIGGGHTS input script (text)."""
-    from ..materials import TABLE_1
-
-    e_soil = youngs_modulus(TABLE_1["soil_shear_modulus"][0], TABLE_1["soil_poisson_ratio"][0])
-    e_steel = youngs_modulus(TABLE_1["steel_shear_modulus"][0], TABLE_1["steel_poisson_ratio"][0])
+    e = table_1_youngs_moduli()
+    e_soil, e_steel = e["soil"], e["steel"]
     t1 = {k: v[0] for k, v in TABLE_1.items()}
     models = "model hertz tangential history rolling_friction cdt"
     bx0, bx1, by0, by1, bz0, bz1 = plan.bin_m
@@ -224,7 +227,7 @@ def deck_text(manifest: dict, plan: DeckPlan, mesh_dir: str = "..") -> str:
     w("")
     w("# the opener: one mesh per part, in the file's units scaled to metres")
     for p in parts:
-        scale = UNIT_TO_M[p["units"]]
+        scale = 1e-3 / FILE_UNITS[p["units"]]  # file units -> m
         w(f"fix {p['name']} all mesh/surface/stress file {mesh_dir}/{p['file']} type 2 scale {scale:g} stress on")
     w(f"fix opener all wall/gran {models} mesh n_meshes {len(names)} meshes {' '.join(names)}")
     w("")
@@ -254,85 +257,39 @@ def deck_text(manifest: dict, plan: DeckPlan, mesh_dir: str = "..") -> str:
     w("# force (N), torque about the moving reference point (N m) and that point (m) of every part")
     w("variable t equal time")
     cols = " ".join(f"f_{n}[{i}]" for n in names for i in range(1, 10))
-    k = plan_output(plan)
+    k = plan.output_every
     w(f"fix forces all ave/time {k} 1 {k} v_t {cols} file {FORCES_FILE}")
     w(f"run {plan.motion_steps}")
     w("")
     return "\n".join(out)
 
 
-def plan_output(plan: DeckPlan) -> int:
-    return max(1, min(20, plan.motion_steps))
-
-
-def bounds_of_meshes(folder: Path, manifest: dict) -> np.ndarray:
-    """(2, 3) bounds (mm) of every part's STL, as the files hold it."""
-    from .mesh_quality import read_binary_stl
-
-    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    for p in manifest["parts"]:
-        _, tri = read_binary_stl(Path(folder) / p["file"])
-        pts = tri.reshape(-1, 3).astype(float) * (1.0 if p["units"] == "mm" else 1e3)
-        lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
-    return np.array([lo, hi])
-
-
-def below_surface_half_width(folder: Path, manifest: dict) -> float:
-    """Largest |y| (mm) of the parts below the soil surface."""
-    from .mesh_quality import read_binary_stl
-
-    half = 0.0
-    for p in manifest["parts"]:
-        _, tri = read_binary_stl(Path(folder) / p["file"])
-        pts = tri.reshape(-1, 3).astype(float) * (1.0 if p["units"] == "mm" else 1e3)
-        below = pts[pts[:, 2] <= 0]
-        if len(below):
-            half = max(half, float(np.abs(below[:, 1]).max()))
-    return half
-
-
-def load_manifest(folder: Path) -> dict:
-    """``manifest.json`` of a build folder; an OutputError-free one-line error if it is missing or bad."""
-    import json
-
-    from ..errors import DesignFileError
-
-    path = Path(folder) / "manifest.json"
-    if not Path(folder).is_dir():
-        raise DesignFileError(str(folder), "not a folder (give a build output folder, e.g. outputs/default)")
-    if not path.is_file():
-        raise DesignFileError(str(path), "no manifest.json: build the design first with 'opener-cad build'")
-    try:
-        manifest = json.loads(path.read_text())
-        manifest["parts"], manifest["soil_bin"]  # noqa: B018 (presence check)
-    except (ValueError, KeyError, TypeError) as exc:
-        raise DesignFileError(str(path), f"not an opener-cad manifest ({exc})") from None
-    for p in manifest["parts"]:
-        if not (Path(folder) / p["file"]).is_file():
-            raise DesignFileError(str(Path(folder) / p["file"]), "missing: the manifest lists it")
-    return manifest
-
-
-def write_liggghts_deck(build_dir: Path, out_dir: Path | None = None, options: DeckOptions = DeckOptions(),
-                        force: bool = False) -> tuple[Path, DeckPlan]:
-    """Write ``in.opener`` (and a README) into ``out_dir`` (default ``build_dir/liggghts``); (folder, plan).
-
-    The meshes are referenced from the deck folder by relative path, so the deck runs
-    from its own folder (``cd out_dir && liggghts -in in.opener``).
-    """
-    import os
-
-    from ..exporters.atomic import staged_folder, write_text_atomic
-
-    build_dir = Path(build_dir)
-    manifest = load_manifest(build_dir)
-    out_dir = Path(out_dir) if out_dir is not None else build_dir / "liggghts"
-    manifest = {**manifest, "_below_surface_half_width_mm": below_surface_half_width(build_dir, manifest)}
-    plan = plan_deck(manifest, bounds_of_meshes(build_dir, manifest), options)
-    with staged_folder(out_dir, force=force) as stage:
-        rel = os.path.relpath(build_dir.resolve(), out_dir.resolve())
-        write_text_atomic(stage / DECK_FILE, deck_text(manifest, plan, mesh_dir=Path(rel).as_posix()))
-    return out_dir, plan
+def deck_readme(manifest: dict, plan: DeckPlan, mesh_dir: str = "..") -> str:
+    """README.md of a deck folder: what the deck is, how to run it, what it writes and what it leaves out."""
+    bx0, bx1, by0, by1, bz0, bz1 = plan.bin_m
+    parts = ", ".join(f"`{mesh_dir}/{p['file']}`" for p in manifest["parts"])
+    lines = [
+        f"# LIGGGHTS deck for opener design `{manifest['design']}`",
+        "",
+        f"Written by opener-cad from `{mesh_dir}/manifest.json`. Run it from this folder:",
+        "",
+        f"    liggghts -in {DECK_FILE}",
+        f"    mpirun -np N liggghts -in {DECK_FILE}     # the same deck on N processes",
+        "",
+        f"- Soil bin {1e3 * (bx1 - bx0):.0f} x {1e3 * (by1 - by0):.0f} x {1e3 * (bz1 - bz0):.0f} mm, "
+        f"{plan.particles} spheres of {1e3 * plan.diameter_m:g} mm on a simple cubic lattice, settled "
+        f"for {plan.settle_steps} steps, then {plan.motion_steps} steps of motion at "
+        f"{plan.speed_m_s:g} m/s (time step {plan.timestep_s:g} s).",
+        f"- The meshes: {parts}, scaled from the units the manifest states to metres.",
+        f"- `{FORCES_FILE}`: every {plan.output_every} steps, the time and per part the force on it (N), "
+        "the torque about the mesh's moving reference point (N m) and that point (m).",
+        f"- `{LOG_FILE}`: LIGGGHTS' log.",
+        "- Contacts: Hertz with tangential history and cdt rolling friction, the paper's Table 1 where "
+        "LIGGGHTS has the parameter. The paper's bonded-particle model is not in LIGGGHTS-PUBLIC: the bed is "
+        "cohesionless, and the disks turn at the rolling speed instead of freely.",
+    ]
+    lines += [f"- Note: {note}." for note in plan.notes]
+    return "\n".join(lines) + "\n"
 
 
 # ---------------------------------------------------------------------------

@@ -2,11 +2,11 @@
 
 It states the units of every file, the frame, the soil bin of the paper and where
 the opener starts in it, the forward speed, the paper's Table 1, and per part its
-file, role, rigid group, mass, centre of mass, inertia tensors and motion. Pure:
-:func:`build_manifest` returns a dict; :func:`write_dem_files` (the exporter side)
-writes it with the OBJ (and, on request, STEP) files of the parts.
+file, role, rigid group, mass, centre of mass, inertia tensors, mesh verdict and
+motion. Pure: :func:`build_manifest` returns a dict; :mod:`opener_cad.pipeline`
+has it written with the OBJ (and, on request, STEP) files of the parts.
 
-Motion, as geometry.md states it: every part translates at the forward speed
+Motion, as docs/frame.md ("Motion") states it: every part translates at the forward speed
 along +x; each disk also turns about its own axle, the line through the centre of
 its inner face along its normal, the axis of the revolved disk solid. The
 axis direction is signed so that a positive angular velocity, by the right-hand
@@ -19,11 +19,14 @@ imposes the rolling speed (the LIGGGHTS deck does).
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..materials import FORWARD_SPEED_M_S, SOIL_BIN_MM, STEEL_DENSITY_KG_M3, TABLE_1
+from ..materials import FORWARD_SPEED_M_S, SOIL_BIN_MM, STEEL_DENSITY_KG_M3, TABLE_1, table_1_youngs_moduli
+
+if TYPE_CHECKING:
+    from ..build import BuildResult
 
 SCHEMA = "opener-cad/dem-manifest/1"
 MANIFEST_FILE = "manifest.json"
@@ -57,19 +60,15 @@ MOTION_ORDER = ("apply the translation first and the disk rotation second, about
                 "axis moving with the translation)")
 
 
-def youngs_modulus(shear_modulus_pa: float, poisson_ratio: float) -> float:
-    """E = 2 G (1 + nu) for an isotropic elastic material."""
-    return 2.0 * shear_modulus_pa * (1.0 + poisson_ratio)
-
-
 def materials_section() -> dict:
     table = {k: {"value": v, "unit": u, "description": d} for k, (v, u, d) in TABLE_1.items()}
+    e = table_1_youngs_moduli()
     return {
         "source": "the paper's Table 1 (DEM parameters of saline-alkali soil and steel)",
         "table_1": table,
         "derived": {
-            "steel_youngs_modulus_pa": youngs_modulus(TABLE_1["steel_shear_modulus"][0], TABLE_1["steel_poisson_ratio"][0]),
-            "soil_youngs_modulus_pa": youngs_modulus(TABLE_1["soil_shear_modulus"][0], TABLE_1["soil_poisson_ratio"][0]),
+            "steel_youngs_modulus_pa": e["steel"],
+            "soil_youngs_modulus_pa": e["soil"],
             "formula": "E = 2 G (1 + nu)",
         },
         "parts_material": "steel",
@@ -116,11 +115,9 @@ def soil_bin_section(design, meshes: dict) -> dict:
     }
 
 
-def build_manifest(result, files: dict, units: str = "mm") -> dict:
-    """The manifest of a :class:`opener_cad.build.BuildResult`. ``files``: {part: {format: file name}}."""
-    from .mesh_quality import check_mesh
-
-    design = result.design
+def build_manifest(result: BuildResult, files: dict) -> dict:
+    """The manifest of a :class:`~opener_cad.build.BuildResult`. ``files``: {part: {format: file name}}."""
+    design, units = result.design, result.units
     frame = result.parts.layout.frame
     v = FORWARD_SPEED_M_S
     parts = []
@@ -141,11 +138,11 @@ def build_manifest(result, files: dict, units: str = "mm") -> dict:
             "inertia_about_centre_of_mass_kg_m2": mp.inertia_com_kg_m2.tolist(),
             "triangles": int(len(result.meshes[name].faces)),
         }
-        q = check_mesh(result.meshes[name])  # as the binary STL stores it (float32)
+        q = result.quality[name]  # the mesh as its binary STL stores it (float32)
         entry["mesh"] = {"triangles": q.triangles, "smallest_angle_deg": q.min_angle_deg,
-                         "longest_edge_mm": q.max_edge, "max_edge_neighbours": q.max_neighbours,
-                         "watertight": q.watertight, "outward": q.outward,
-                         "liggghts_checks": "pass" if q.passes else "; ".join(q.problems())}
+                         "longest_edge_mm": q.max_edge_mm, "max_edge_neighbours": q.max_neighbours,
+                         "watertight": q.watertight, "outward": q.outward, "valid": q.valid,
+                         "liggghts_checks": "pass" if q.valid else "; ".join(q.problems)}
         motion = {"translation_velocity_m_s": [v, 0.0, 0.0]}
         if name.startswith("disk_"):
             point, axis = disk_axis(frame, name.split("_")[1])
@@ -192,51 +189,11 @@ def build_manifest(result, files: dict, units: str = "mm") -> dict:
     }
 
 
-def part_files(names, units: str, step_parts: bool) -> dict:
+def part_files(names, step_parts: bool = False) -> dict:
+    """``{part: {format: file name}}`` of the mesh files (and, with ``step_parts``, the STEP files) of a build."""
     files = {}
     for name in names:
         files[name] = {"stl": f"{name}.stl", "obj": f"{name}.obj"}
         if step_parts:
             files[name]["step"] = f"{name}.step"
     return files
-
-
-def write_part_step(path: Path, solid) -> None:
-    """One part as STEP (mm), through a temporary file in the same folder and a rename."""
-    import os
-    import tempfile
-
-    import cadquery as cq
-
-    from ..exporters.atomic import publish_mode
-
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".step", dir=path.parent)
-    os.close(fd)
-    try:
-        publish_mode(Path(tmp))
-        cq.exporters.export(cq.Workplane().add(solid), tmp, "STEP")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def write_dem_files(result, folder: Path, units: str = "mm", step_parts: bool = False) -> dict:
-    """Write the OBJ (and STEP) files of the parts and ``manifest.json`` into ``folder``; the manifest."""
-    import json
-
-    from ..exporters.atomic import write_text_atomic
-    from ..exporters.obj import write_obj
-
-    folder = Path(folder)
-    names = [n for n, _ in result.parts.items()]
-    files = part_files(names, units, step_parts)
-    for name, solid in result.parts.items():
-        write_obj(folder / files[name]["obj"], result.meshes[name], units=units, part=name)
-        if step_parts:
-            write_part_step(folder / files[name]["step"], solid)
-    manifest = build_manifest(result, files, units)
-    write_text_atomic(folder / MANIFEST_FILE, json.dumps(manifest, indent=2) + "\n")
-    return manifest

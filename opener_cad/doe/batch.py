@@ -43,7 +43,7 @@ def is_complete(folder: Path) -> bool:
 
 def default_builder(design: Design, folder: Path) -> None:
     """The full ``opener-cad build`` output of ``design`` (STLs, STEP, reports, furrow.png)."""
-    from ..build import build_to_folder
+    from ..pipeline import build_to_folder
 
     build_to_folder(design, Path(folder), force=True)
 

@@ -15,7 +15,7 @@ from typing import Any, Sequence
 from .desirability import ONE
 from .rsm import LETTERS, ResponseFit
 
-FORMATS = ("text", "json", "markdown")
+FORMATS = ("text", "json", "md")
 
 
 def de_number(x: float | None, signed: bool = False) -> str:
@@ -172,7 +172,7 @@ def _fit_notes(fit: ResponseFit) -> list[str]:
 
 
 def render_fits(fits: Sequence[ResponseFit], fmt: str = "text") -> str:
-    """All fits as one document in ``fmt`` ('text', 'json' or 'markdown')."""
+    """All fits as one document in ``fmt`` ('text', 'json' or 'md')."""
     if fmt == "json":
         return json.dumps(_finite({"fits": [fit_to_dict(f) for f in fits]}), indent=2, allow_nan=False,
                           default=_json_default)
@@ -181,7 +181,7 @@ def render_fits(fits: Sequence[ResponseFit], fmt: str = "text") -> str:
         title = f"Response {fit.response}: full quadratic model in coded factors, {fit.n_runs} runs"
         coding = "; ".join(f"{LETTERS[i]} = {f.label} ({f.key}): -1 = {f.low:g} {f.unit}, "
                            f"+1 = {f.high:g} {f.unit}" for i, f in enumerate(fit.factors))
-        if fmt == "markdown":
+        if fmt == "md":
             parts = [f"## {title}", "", f"Coding: {coding}.", "",
                      "### ANOVA (Type III partial sums of squares)", "", _md_table(ANOVA_HEADER, _anova_rows(fit)),
                      "", "### Fit statistics", "", _md_table(["Statistic", "Value"], _stat_rows(fit)),
@@ -200,7 +200,7 @@ def render_fits(fits: Sequence[ResponseFit], fmt: str = "text") -> str:
                      "  " + actual_equation(fit)]
             parts += [f"Note: {n}" for n in _fit_notes(fit)]
         blocks.append("\n".join(parts))
-    return ("\n\n" if fmt == "markdown" else "\n\n\n").join(blocks) + "\n"
+    return ("\n\n" if fmt == "md" else "\n\n\n").join(blocks) + "\n"
 
 
 def _finite(obj):
@@ -259,11 +259,11 @@ def _sol_rows(opt, sols) -> list[list[str]]:
 
 
 def render_optimum(opt, fmt: str = "text") -> str:
-    """The optimisation's result in ``fmt`` ('text', 'json' or 'markdown')."""
+    """The optimisation's result in ``fmt`` ('text', 'json' or 'md')."""
     if fmt == "json":
         return json.dumps(_finite(optimum_to_dict(opt)), indent=2, allow_nan=False,
                           default=_json_default) + "\n"
-    md = fmt == "markdown"
+    md = fmt == "md"
     header = ["#"] + [f"{f.label} [{f.unit}]" for f in opt.factors] + [g.response for g in opt.goals] + ["desirability"]
     table = _md_table if md else _text_table
     goal_text = "; ".join(

@@ -53,7 +53,7 @@ def run_table_text(levels: Levels, runs: Sequence[Run], responses: Sequence[str]
 def prepare(out_dir: Path, levels: Levels, runs: Sequence[Run], responses: Sequence[str], the_plan: dict,
             force: bool = False) -> str:
     """Create or resume the study folder; returns 'created', 'resumed' or 'replaced'."""
-    from ..exporters.atomic import write_text_atomic
+    from ..exporters.atomic import write_into_folder
 
     out_dir = Path(out_dir)
     if len(set(responses)) != len(responses) or not responses:
@@ -80,12 +80,8 @@ def prepare(out_dir: Path, levels: Levels, runs: Sequence[Run], responses: Seque
             if not force:
                 raise StudyExistsError(str(out_dir), f"it holds files but no study ({RUN_TABLE} and {PLAN_FILE})")
             state = "replaced"
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(out_dir / PLAN_FILE, json.dumps(the_plan, indent=2) + "\n")
-        write_text_atomic(out_dir / RUN_TABLE, run_table_text(levels, runs, responses))
-    except OSError as exc:
-        raise OutputError(str(out_dir), exc.strerror or str(exc)) from None
+    write_into_folder(out_dir, {PLAN_FILE: json.dumps(the_plan, indent=2) + "\n",
+                                RUN_TABLE: run_table_text(levels, runs, responses)})
     return state
 
 

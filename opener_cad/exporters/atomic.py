@@ -1,4 +1,10 @@
-"""Writing files and folders so that a crash or an error leaves nothing half-written."""
+"""Writing files and folders so that a crash or an error leaves nothing half-written.
+
+The one temporary-file-and-rename sequence of the program (:func:`atomic_path`):
+every file is written under a temporary name in its own folder and renamed into
+place when complete. :func:`staged_folder` does the same for a whole folder, and
+:func:`check_writable_target` refuses a target before any expensive work.
+"""
 
 from __future__ import annotations
 
@@ -23,16 +29,19 @@ def publish_mode(path: Path, directory: bool = False) -> None:
     os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
 
 
-def write_bytes_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+@contextlib.contextmanager
+def atomic_path(path: Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` for a writer to fill; renamed to ``path`` when the block succeeds.
+
+    For writers that want a file name (OCCT's STEP writer); on any error the
+    temporary file is removed and ``path`` is left as it was.
+    """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    os.close(fd)
     try:
         publish_mode(Path(tmp))
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+        yield Path(tmp)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -40,8 +49,42 @@ def write_bytes_atomic(path: Path, data: bytes) -> None:
         raise
 
 
+def write_bytes_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def write_output_file(path: Path, text: str, force: bool = False) -> None:
+    """One output file a person asked for (``--out FILE``): refused if it exists unless ``force``,
+    refused if it is a folder; its folder is made if needed. Errors are :class:`OutputError`."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise OutputExistsError(str(path))
+    if path.is_dir():
+        raise OutputError(str(path), "it is a folder, not a file")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(path, text)
+    except OSError as exc:
+        raise OutputError(str(path), exc.strerror or str(exc)) from None
+
+
+def write_into_folder(folder: Path, files: dict[str, str]) -> None:
+    """Write each ``{name: text}`` into ``folder`` (made if needed), each file atomically."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            write_text_atomic(folder / name, text)
+    except OSError as exc:
+        raise OutputError(str(folder), exc.strerror or str(exc)) from None
 
 
 def check_writable_target(out_dir: Path, force: bool) -> None:

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..units import FILE_UNITS
 from .atomic import write_text_atomic
-from .stl import UNIT_SCALE
 
 
 def obj_text(vertices: np.ndarray, faces: np.ndarray, name: str, comments: tuple[str, ...] = ()) -> str:
@@ -30,7 +30,7 @@ def obj_text(vertices: np.ndarray, faces: np.ndarray, name: str, comments: tuple
 
 def write_obj(path: Path, mesh, units: str = "mm", part: str = "") -> None:
     """Write ``mesh`` (a trimesh in mm) as OBJ in ``units`` ('mm' or 'm')."""
-    scale = UNIT_SCALE[units]
+    scale = FILE_UNITS[units]
     comments = (f"opener-cad part {part}", f"units {units}",
                 "frame: +x travel, +y left, +z up, z = 0 soil surface", "faces wound outward (right-hand rule)")
     write_text_atomic(Path(path), obj_text(np.asarray(mesh.vertices) * scale, mesh.faces, part or "part", comments))

@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
+from .atomic import atomic_path
+
 
 def assembly_of(solids: Mapping[str, object], colours: Mapping[str, tuple[float, float, float]], name: str):
     """A CadQuery assembly of the placed solids, each named and coloured."""
@@ -20,25 +22,18 @@ def write_assembly_step(path: Path, solids: Mapping[str, object],
                         colours: Mapping[str, tuple[float, float, float]], name: str = "opener") -> None:
     """Write the assembly to ``path`` as STEP AP214 in millimetres.
 
-    OCCT writes to a path, so the file is written under a temporary name in the
-    same folder and renamed when complete.
+    OCCT writes to a path: :func:`~.atomic.atomic_path` gives it a temporary one.
     """
-    import os
-    import tempfile
+    with atomic_path(path) as tmp:
+        assembly_of(solids, colours, name).export(str(tmp), "STEP")
 
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".step", dir=path.parent)
-    os.close(fd)
-    try:
-        from .atomic import publish_mode
 
-        publish_mode(Path(tmp))
-        assembly_of(solids, colours, name).export(tmp, "STEP")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+def write_part_step(path: Path, solid) -> None:
+    """One part as STEP (mm)."""
+    import cadquery as cq
+
+    with atomic_path(path) as tmp:
+        cq.exporters.export(cq.Workplane().add(solid), str(tmp), "STEP")
 
 
 def read_assembly_step(path: Path) -> dict:

@@ -1,17 +1,21 @@
 """The parts of the opener, built with CadQuery from a design (pure: no files, no printing).
 
 ``build_parts(design)`` returns the five placed solids, in mm, in the frame of
-geometry.md, keyed by the names used for files and in reports.
+docs/frame.md, keyed by the names used for files and in reports; ``build_part``
+builds one of them from a layout (the design-rule fixes rebuild single parts).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterator
+from typing import TYPE_CHECKING, Iterator
 
 from ..design import Design
 from ..frame import opener_frame
 from ..layout import Layout, opener_layout
+
+if TYPE_CHECKING:  # CadQuery is imported by the builders, not to list the parts
+    import cadquery as cq
 
 PART_NAMES = ("disk_left", "disk_right", "bracket", "seed_baffle", "soil_baffle")
 
@@ -30,7 +34,7 @@ class Parts:
     """The placed solids of one design (CadQuery ``Solid`` objects, mm) and their layout."""
 
     layout: Layout
-    solids: dict
+    solids: dict[str, cq.Solid]  # by name, in the order of PART_NAMES
 
     def __getitem__(self, name: str):
         return self.solids[name]
@@ -38,24 +42,30 @@ class Parts:
     def __iter__(self) -> Iterator[str]:
         return iter(PART_NAMES)
 
-    def items(self):
+    def items(self) -> Iterator[tuple[str, cq.Solid]]:
         return ((name, self.solids[name]) for name in PART_NAMES)
 
 
-def build_parts(design: Design) -> Parts:
-    """Build all five parts of ``design``."""
+def build_part(name: str, layout: Layout):
+    """One placed part (a CadQuery solid) of ``layout``: the one dispatch from a part's name to its builder."""
     from .bracket import build_bracket
     from .disk import build_disks
     from .seed_baffle import build_seed_baffle
     from .soil_baffle import build_soil_baffle
 
+    builders = {"bracket": build_bracket, "seed_baffle": build_seed_baffle, "soil_baffle": build_soil_baffle}
+    if name in builders:
+        return builders[name](layout)
+    left, right = build_disks(layout.frame)
+    return {"disk_left": left, "disk_right": right}[name]
+
+
+def build_parts(design: Design) -> Parts:
+    """Build all five parts of ``design`` (the two disks from one revolved solid)."""
+    from .disk import build_disks
+
     layout = opener_layout(design, opener_frame(design))
     left, right = build_disks(layout.frame)
-    solids = {
-        "disk_left": left,
-        "disk_right": right,
-        "bracket": build_bracket(layout),
-        "seed_baffle": build_seed_baffle(layout),
-        "soil_baffle": build_soil_baffle(layout),
-    }
-    return Parts(layout=layout, solids=solids)
+    disks = {"disk_left": left, "disk_right": right}
+    return Parts(layout=layout, solids={name: disks[name] if name in disks else build_part(name, layout)
+                                        for name in PART_NAMES})

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import cadquery as cq
-import numpy as np
 
 from ..layout import Layout
 from ._kernel import single_solid
@@ -44,10 +43,3 @@ def build_bracket(layout: Layout) -> cq.Solid:
         flange = flange.cut(hole)
     body = body.fuse(flange).clean()
     return single_solid(body, "bracket")
-
-
-def axle_axis(layout: Layout, side: str) -> tuple[np.ndarray, np.ndarray]:
-    """(point, unit direction) of a stub axle: it is the disk's own axis."""
-    f = layout.frame
-    n = f.normal_left if side == "left" else f.normal_right
-    return f.axle_point.copy(), n.copy()

@@ -1,7 +1,7 @@
 """The design-rule checker: rule decks (data), measures (computed once per design), verdicts, fixes.
 
 - :func:`load_deck` reads a versioned TOML deck (``rules/default.toml`` when none is named);
-- :func:`compute_measures` measures a built design (exact OCCT clearances, interference,
+- :func:`compute_measures` measures a built design, one function per group of the catalogue (exact OCCT clearances, interference,
   heights, furrow, soil contact, mesh validity);
 - :func:`check_build` / :func:`check_design` apply a deck and return a :class:`CheckResult`
   of :class:`Verdict` records, failing clearance rules with computed :class:`Fix` records;

@@ -2,7 +2,7 @@
 
 A measure's key is what a deck's ``measure = "..."`` names. Its kind fixes the
 unit of its value and of the limits a rule may put on it (see
-:mod:`opener_cad.rules.quantities`). The values are computed once per design by
+:data:`opener_cad.units.KINDS`). The values are computed once per design by
 :func:`opener_cad.rules.measures.compute_measures`.
 
 Clearances are signed: a positive value is the smallest exact distance (OCCT)
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class MeasureSpec:
     key: str
-    kind: str  # a key of quantities.KINDS
+    kind: str  # a key of opener_cad.units.KINDS
     description: str
     group: str
 
@@ -77,7 +77,8 @@ MEASURES: tuple[MeasureSpec, ...] = tuple([
     _m("soil.exposed_depth", "length", "soil",
        "how far below z = 0 the exposed volume reaches (0: nothing exposed)"),
     _m("mesh.defective_parts", "count", "mesh",
-       "parts whose mesh is not watertight, not consistently wound, not outward or has degenerate triangles"),
+       "parts whose mesh is not valid (opener_cad.mesh.quality): not watertight, not consistently wound, "
+       "not outward, degenerate or duplicate triangles, an angle below the limit, too many neighbours, a fold"),
     _m("mesh.degenerate_triangles", "count", "mesh", "triangles of zero area or repeated corners, all parts"),
     _m("mesh.max_triangles", "count", "mesh", "largest triangle count of one part's mesh"),
     _m("mesh.total_triangles", "count", "mesh", "triangle count of all parts' meshes"),

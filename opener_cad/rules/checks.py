@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
+from ..units import format_quantity
 from .deck import Deck, Rule
 from .measures import MeasureSet
-from .quantities import format_value
+
+if TYPE_CHECKING:
+    from ..build import BuildResult
 
 STATUSES = ("pass", "fail", "skip")
 
@@ -44,10 +48,10 @@ class Verdict:
 
     def to_dict(self) -> dict:
         """The report.json record: id, severity, status, value, unit, limit, message, and the extras."""
-        from .measures import _jsonable, where_measured
+        from .records import jsonable, where_measured
 
         out = {"id": self.rule_id, "severity": self.severity, "status": self.status,
-               "value": _jsonable(self.value), "unit": self.unit, "limit": self.limit, "message": self.message,
+               "value": jsonable(self.value), "unit": self.unit, "limit": self.limit, "message": self.message,
                "title": self.title, "measure": self.measure, "min": self.min, "max": self.max,
                **where_measured(self.parts, self.points)}
         if self.source:
@@ -100,11 +104,11 @@ def evaluate(rule: Rule, measures: MeasureSet) -> Verdict:
         return Verdict(status="skip", message="switched off by the deck", **base)
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return Verdict(status="skip", message=m.note or "not applicable to this design", **base)
-    text = format_value(value, m.kind)
+    text = format_quantity(value, m.kind)
     state = f" ({m.note})" if m.note in ("interference", "contact") else ""
     extra = ""
     if m.note == "interference" and m.detail.get("overlap_volume_mm3"):
-        extra = f", overlap volume {format_value(m.detail['overlap_volume_mm3'], 'volume')}"
+        extra = f", overlap volume {format_quantity(m.detail['overlap_volume_mm3'], 'volume')}"
     elif m.note and m.note not in ("clear", "contact", "interference"):
         extra = f"; {m.note}"
     if rule.min is not None and value < rule.min:
@@ -138,22 +142,19 @@ def _with_fixes(verdict: Verdict, rule: Rule, design, measures, tolerances) -> V
     return dataclasses.replace(verdict, fixes=tuple(found)) if found else verdict
 
 
-def check_build(result, deck: Deck | None = None, with_fixes: bool = True) -> CheckResult:
-    """Measures and verdicts of a :class:`opener_cad.build.BuildResult` (nothing is built again)."""
+def check_build(result: BuildResult, deck: Deck | None = None, with_fixes: bool = True) -> CheckResult:
+    """Measures and verdicts of a :class:`~opener_cad.build.BuildResult` (nothing is built again)."""
     from .deck import load_deck
     from .measures import compute_measures
 
     deck = deck or load_deck()
-    measures = compute_measures(result.design, result.parts, result.meshes, result.furrow, result.tolerances)
+    measures = compute_measures(result)
     return check_measures(deck, measures, result.design, result.parts, result.tolerances, with_fixes)
 
 
 def check_design(design, deck: Deck | None = None, tolerances=None, with_fixes: bool = True) -> CheckResult:
-    """Build ``design`` (parts, meshes, furrow) and check it."""
+    """Build ``design`` in memory (parts, meshes, furrow) and check it against ``deck`` (default deck if None)."""
     from ..build import build_design
     from ..tolerances import DEFAULT_TOLERANCES
 
-    if not with_fixes:
-        result = build_design(design, tolerances or DEFAULT_TOLERANCES, rules=False)
-        return check_build(result, deck, with_fixes=False)
-    return build_design(design, tolerances or DEFAULT_TOLERANCES, rules=deck if deck is not None else True).checks
+    return check_build(build_design(design, tolerances or DEFAULT_TOLERANCES), deck, with_fixes)

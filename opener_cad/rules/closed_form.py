@@ -1,6 +1,6 @@
 """Closed form of the seed-baffle clearance (numpy only; no CAD kernel).
 
-geometry.md: at a point of the plane of symmetry whose distance from the hinge
+docs/frame.md ("The free gap"): at a point of the plane of symmetry whose distance from the hinge
 line (through m along u) is s, the free gap between the inner faces is
 2 s sin(phi/2), so such a point lies s sin(phi/2) from each inner-face plane.
 The seed baffle is a plate of thickness t spanning y in [-t/2, t/2]; its face

@@ -25,14 +25,13 @@ Every error names the file, the line and the reason (:class:`RuleDeckError`).
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import RuleDeckError
+from ..errors import RuleDeckError, did_you_mean
 from .catalogue import MEASURE_BY_KEY
-from .quantities import format_value, parse_limit
+from ..units import QuantityError, format_quantity, to_internal
 
 FORMAT_VERSION = 1
 SEVERITIES = ("error", "warning", "info")
@@ -77,8 +76,8 @@ class Rule:
 
     def limit_text(self) -> str:
         """'>= 1.6 mm', '<= 0 mm^3', '320 mm .. 400 mm', or '' for a rule without limits."""
-        lo = None if self.min is None else format_value(self.min, self.kind)
-        hi = None if self.max is None else format_value(self.max, self.kind)
+        lo = None if self.min is None else format_quantity(self.min, self.kind)
+        hi = None if self.max is None else format_quantity(self.max, self.kind)
         if lo and hi:
             return f"{lo} .. {hi}"
         if lo:
@@ -96,9 +95,6 @@ class Deck:
     path: str
     rules: tuple[Rule, ...]
     chain: tuple[str, ...] = field(default=())  # the files read, base first
-
-    def enabled_rules(self) -> tuple[Rule, ...]:
-        return tuple(r for r in self.rules if r.enabled)
 
     def rule(self, rule_id: str) -> Rule:
         for r in self.rules:
@@ -188,7 +184,7 @@ def _load(path: Path, seen: tuple[str, ...]) -> Deck:
 
     for k in data:
         if k not in TOP_KEYS:
-            err(f"unknown key '{k}'{_near(k, TOP_KEYS)}; allowed are {', '.join(TOP_KEYS)}",
+            err(f"unknown key '{k}'{did_you_mean(k, TOP_KEYS)}; allowed are {', '.join(TOP_KEYS)}",
                 lines.top(k) or lines.headers.get(("table", k)))
     fmt = data.get("format")
     if fmt is None:
@@ -236,7 +232,7 @@ def _load(path: Path, seen: tuple[str, ...]) -> Deck:
             err(f"override.{rule_id}...: write the rule id in quotes, e.g. [override.\"furrow.kernel_width\"]", line)
         if rule_id not in base_ids:
             known = sorted(base_ids) if base_ids else []
-            err(f"override of unknown rule '{rule_id}'{_near(rule_id, known)}"
+            err(f"override of unknown rule '{rule_id}'{did_you_mean(rule_id, known)}"
                 + ("" if base else " (this deck extends no deck)"), line)
         if not isinstance(changes, dict):
             err(f"override \"{rule_id}\": expected a table of fields", line)
@@ -250,7 +246,7 @@ def _load(path: Path, seen: tuple[str, ...]) -> Deck:
     known_ids = [r.id for r in rules]
     for rule_id in disable:
         if rule_id not in known_ids:
-            err(f"disable: unknown rule '{rule_id}'{_near(rule_id, known_ids)}", lines.top("disable"))
+            err(f"disable: unknown rule '{rule_id}'{did_you_mean(rule_id, known_ids)}", lines.top("disable"))
         idx = known_ids.index(rule_id)
         rules[idx] = dataclasses.replace(rules[idx], enabled=False, origin=f"{where}:{lines.top('disable')}")
 
@@ -269,7 +265,7 @@ def _parse_rule(raw, index: int, where: str, lines: _Lines) -> Rule:
         err("each [[rule]] must be a table")
     for k in raw:
         if k not in RULE_KEYS:
-            err(f"unknown rule field '{k}'{_near(k, RULE_KEYS)}; allowed are {', '.join(RULE_KEYS)}", k)
+            err(f"unknown rule field '{k}'{did_you_mean(k, RULE_KEYS)}; allowed are {', '.join(RULE_KEYS)}", k)
     for k in ("id", "title", "measure", "severity"):
         if k not in raw:
             err(f"rule #{index + 1}{' ' + repr(raw.get('id')) if 'id' in raw else ''}: missing '{k}'")
@@ -280,7 +276,7 @@ def _parse_rule(raw, index: int, where: str, lines: _Lines) -> Rule:
         err(f"id '{rule_id}': use lower-case letters, digits, '.', '_' or '-' (at most 80)", "id")
     measure = raw["measure"]
     if measure not in MEASURE_BY_KEY:
-        err(f"rule '{rule_id}': unknown measure '{measure}'{_near(measure, MEASURE_BY_KEY)}; "
+        err(f"rule '{rule_id}': unknown measure '{measure}'{did_you_mean(measure, MEASURE_BY_KEY)}; "
             "'opener-cad rules measures' lists them", "measure")
     if not (raw.get("source") or raw.get("rationale")):
         err(f"rule '{rule_id}': give its 'source' or its 'rationale'")
@@ -299,7 +295,7 @@ def _apply_override(rule: Rule, changes: dict, where: str, lines: _Lines, rule_i
     for k in changes:
         if k not in OVERRIDE_KEYS:
             hint = " (a rule's id and measure cannot be overridden: add a new rule)" if k in ("id", "measure") else ""
-            err(f"unknown field '{k}'{_near(k, OVERRIDE_KEYS)}{hint}", k)
+            err(f"unknown field '{k}'{did_you_mean(k, OVERRIDE_KEYS)}{hint}", k)
     fields = _common_fields(changes, rule.kind, err)
     for k in ("title",):
         if k in changes:
@@ -323,9 +319,9 @@ def _common_fields(raw: dict, kind: str, err) -> dict:
             if raw[k] == "none":
                 out[k] = None
                 continue
-            try:
-                out[k] = parse_limit(raw[k], kind)
-            except ValueError as exc:
+            try:  # units inline: a bare number only for the plain kinds (count, ratio)
+                out[k] = to_internal(raw[k], kind, bare_number=False)
+            except QuantityError as exc:
                 err(f"{k} = {raw[k]!r}: {exc}", k)
     for k in ("source", "rationale"):
         if k in raw:
@@ -341,9 +337,4 @@ def _common_fields(raw: dict, kind: str, err) -> dict:
 
 def _check_limits(rule: Rule, err) -> None:
     if rule.min is not None and rule.max is not None and rule.min > rule.max:
-        err(f"min ({format_value(rule.min, rule.kind)}) is above max ({format_value(rule.max, rule.kind)})")
-
-
-def _near(word: str, candidates) -> str:
-    close = difflib.get_close_matches(word, list(candidates), n=2)
-    return f" (did you mean {' or '.join(close)}?)" if close else ""
+        err(f"min ({format_quantity(rule.min, rule.kind)}) is above max ({format_quantity(rule.max, rule.kind)})")

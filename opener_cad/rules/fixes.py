@@ -60,11 +60,12 @@ def exact_clearance(design, part: str, piece: str, contact: float = 1e-6, sides=
     """Smallest signed clearance (mm) from ``part`` to the disks' ``piece`` ('plate' or 'hub'),
     building only the parts concerned."""
     from ..layout import opener_layout
+    from ..parts import build_part
     from .solids import disk_pieces, piece_face
 
     layout = opener_layout(design)
     f = layout.frame
-    solid = _build_part(part, layout)
+    solid = build_part(part, layout)
     pieces = disk_pieces(f)
     values = []
     for side in sides:
@@ -72,20 +73,6 @@ def exact_clearance(design, part: str, piece: str, contact: float = 1e-6, sides=
         pc = measure_pair(part, solid, piece, target, contact, inner_face=piece_face(f, side, piece))
         values.append(pc.clearance)
     return min(values)
-
-
-def _build_part(part: str, layout):
-    if part == "seed_baffle":
-        from ..parts.seed_baffle import build_seed_baffle
-
-        return build_seed_baffle(layout)
-    if part == "bracket":
-        from ..parts.bracket import build_bracket
-
-        return build_bracket(layout)
-    from ..parts.soil_baffle import build_soil_baffle
-
-    return build_soil_baffle(layout)
 
 
 # ----------------------------------------------------------------------------

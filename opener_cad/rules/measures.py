@@ -1,29 +1,32 @@
 """Every measure of one design, computed once from the built parts and meshes (pure, no printing).
 
-``compute_measures`` takes what :func:`opener_cad.build.build_design` already
-made (the placed solids, their meshes and the furrow figures) and returns a
+:func:`compute_measures` takes a :class:`~opener_cad.build.BuildResult` (the placed
+solids, their meshes and mesh quality, the furrow figures) and returns a
 :class:`MeasureSet`: one :class:`Measure` per key of the catalogue, each a value
 in its kind's unit with the parts and the two points it was measured between.
-Clearances are exact (OCCT distance and boolean common on the solids); the
-meshes are used only for the mesh checks and the furrow figures.
+Each group of the catalogue has its function here (:data:`GROUPS`). Clearances
+are exact (OCCT distance and boolean common on the solids); the meshes are used
+only for the mesh checks and the furrow figures.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import TYPE_CHECKING, Callable, Mapping
 
 import numpy as np
 
 from ..parts import PART_NAMES
+from ..units import unit_of
 from .catalogue import MEASURE_BY_KEY, MEASURES
 from .clearance import VOLUME_NOISE_MM3, PairClearance, common, measure_pair
 from .closed_form import seed_baffle_closed_form
-from .quantities import unit_of
+from .records import jsonable, where_measured
 
-#: Triangles with less area than this (mm^2), or with repeated corners, are degenerate.
-DEGENERATE_AREA_MM2 = 1e-12
+if TYPE_CHECKING:
+    from ..build import BuildResult
 
 
 @dataclass(frozen=True)
@@ -46,12 +49,12 @@ class Measure:
         return unit_of(self.kind)
 
     def to_dict(self) -> dict:
-        out = {"key": self.key, "value": _jsonable(self.value), "unit": self.unit, "kind": self.kind,
+        out = {"key": self.key, "value": jsonable(self.value), "unit": self.unit, "kind": self.kind,
                **where_measured(self.parts, self.points)}
         if self.note:
             out["note"] = self.note
         if self.detail:
-            out["detail"] = _jsonable(self.detail)
+            out["detail"] = jsonable(self.detail)
         return out
 
 
@@ -73,9 +76,38 @@ class MeasureSet:
         return [self.measures[m.key].to_dict() for m in MEASURES if m.key in self.measures]
 
 
+def _measure(key: str, value, **kw) -> Measure:
+    return Measure(key, None if value is None else float(value), **kw)
+
+
+class _Context:
+    """What the groups share while one design is measured: the build, and the clearances found so far."""
+
+    def __init__(self, result: BuildResult, mirror_symmetric: bool):
+        self.result = result
+        self.frame = result.parts.layout.frame
+        self.mirror_symmetric = mirror_symmetric
+        self.measures: dict[str, Measure] = {}
+        self.known: dict[tuple[str, str, str], PairClearance] = {}  # (part, disk, piece) -> clearance
+        self.pairs: tuple[PairClearance, ...] = ()
+        self._pieces = None
+
+    @property
+    def pieces(self):
+        """The disks split into plate and hub (built on first use)."""
+        if self._pieces is None:
+            from .solids import disk_pieces
+
+            self._pieces = disk_pieces(self.frame)
+        return self._pieces
+
+    def add(self, *measures: Measure) -> None:
+        for m in measures:
+            self.measures[m.key] = m
+
+
 def mirrored(pc: PairClearance, a: str, b: str) -> PairClearance:
     """The clearance of the mirror images (in y = 0) of the two solids of ``pc``, renamed ``a`` and ``b``."""
-    import dataclasses
 
     def flip(p):
         return (p[0], -p[1], p[2])
@@ -84,130 +116,122 @@ def mirrored(pc: PairClearance, a: str, b: str) -> PairClearance:
                                points=tuple((flip(p), flip(q)) for p, q in pc.points))
 
 
-def where_measured(parts, points) -> dict:
-    """The ``parts`` and ``points_mm`` entries of a JSON record (left out when there are none)."""
-    out = {}
-    if parts:
-        out["parts"] = list(parts)
-    if points and all(p is not None for p in points):
-        out["points_mm"] = _jsonable([[float(c) for c in p] for p in points])
-    return out
+# ----------------------------------------------------------------------------
+# one function per group of the catalogue
+
+def factor_measures(ctx: _Context) -> None:
+    d = ctx.result.design
+    ctx.add(*(_measure(f"factor.{key}", getattr(d, key))
+              for key in ("disk_diameter", "disk_angle", "convergence_angle", "depth")))
 
 
-def compute_measures(design, parts, meshes: Mapping, furrow, tolerances,
-                     mirror_symmetric: bool = True) -> MeasureSet:
-    """All measures of the catalogue for one built design (see the module docstring).
+def seed_baffle_measures(ctx: _Context) -> None:
+    ctx.add(_measure("seed_baffle.thickness", ctx.result.design.seed_baffle_thickness, parts=("seed_baffle",)))
 
-    ``mirror_symmetric``: the opener is built symmetric in y = 0 (the right disk is the
-    left one mirrored; the bracket and both baffles are their own mirror images), so a
-    part's clearances to the right disk and hub are those to the left ones, mirrored;
-    True measures the left side only and mirrors it (half the exact distance queries),
-    False measures both sides (the tests check that the two agree)."""
-    from .solids import below_surface_box, disk_pieces, piece_face, shelter_solid
 
-    layout = parts.layout
-    f = layout.frame
-    out: dict[str, Measure] = {}
+def clearance_measures(ctx: _Context) -> None:
+    """Clearances of the bracket and both baffles to the disks' plates and hubs (exact, OCCT), and the
+    closed form of the seed-baffle clearance beside the exact one.
 
-    def put(key, value, **kw):
-        out[key] = Measure(key, None if value is None else float(value), **kw)
+    The opener is built symmetric in y = 0 (the right disk is the left one mirrored; the bracket and
+    both baffles are their own mirror images), so a part's clearances to the right disk and hub are
+    those to the left ones, mirrored: with ``mirror_symmetric`` the left side is measured and mirrored
+    (half the exact distance queries), else both sides are measured (the tests check both agree)."""
+    from .solids import piece_face
 
-    # --- factors
-    put("factor.disk_diameter", design.disk_diameter)
-    put("factor.disk_angle", design.disk_angle)
-    put("factor.convergence_angle", design.convergence_angle)
-    put("factor.depth", design.depth)
-    put("seed_baffle.thickness", design.seed_baffle_thickness, parts=("seed_baffle",))
-
-    # --- clearances against the disks' plates and hubs (exact, OCCT)
-    pieces = disk_pieces(f)
-    known: dict[tuple[str, str, str], PairClearance] = {}
-    faces = {side: piece_face(f, side, "plate") for side in ("left", "right")}
+    f, parts = ctx.frame, ctx.result.parts
     for part, other, piece in (("seed_baffle", "disk", "plate"), ("seed_baffle", "hub", "hub"),
                                ("bracket", "disk", "plate"), ("bracket", "hub", "hub"),
                                ("soil_baffle", "rim", "plate")):
         per_side = {}
         for side in ("left", "right"):
-            solid = pieces.plate(side) if piece == "plate" else pieces.hub(side)
             target = f"{'disk' if piece == 'plate' else 'hub'}_{side}"
-            if side == "right" and mirror_symmetric:
+            if side == "right" and ctx.mirror_symmetric:
                 pc = mirrored(per_side["left"], part, target)
             else:
-                pc = measure_pair(part, parts[part], target, solid, tolerances.contact,
+                solid = ctx.pieces.plate(side) if piece == "plate" else ctx.pieces.hub(side)
+                pc = measure_pair(part, parts[part], target, solid, ctx.result.tolerances.contact,
                                   inner_face=piece_face(f, side, piece))
             per_side[side] = pc
-            known[(part, f"disk_{side}", piece)] = pc
-            put(f"clearance.{part}.{other}_{side}", pc.clearance, parts=(part, target),
-                points=(pc.point_a, pc.point_b), note=pc.state,
-                detail={"overlap_volume_mm3": pc.overlap_volume, "state": pc.state})
+            ctx.known[(part, f"disk_{side}", piece)] = pc
+            ctx.add(_measure(f"clearance.{part}.{other}_{side}", pc.clearance, parts=(part, target),
+                             points=(pc.point_a, pc.point_b), note=pc.state,
+                             detail={"overlap_volume_mm3": pc.overlap_volume, "state": pc.state}))
         # the nearer side; on a tie (to 1e-6 mm, the symmetric case) the left one
         side = min(per_side, key=lambda s: (round(per_side[s].clearance, 6), s))
-        m = out[f"clearance.{part}.{other}_{side}"]
-        out[f"clearance.{part}.{other}"] = Measure(f"clearance.{part}.{other}", m.value, parts=m.parts,
-                                                    points=m.points, note=m.note, detail=m.detail)
+        ctx.add(dataclasses.replace(ctx.measures[f"clearance.{part}.{other}_{side}"],
+                                    key=f"clearance.{part}.{other}"))
 
-    # --- closed form of the seed-baffle clearance, and its agreement with the exact one
-    cf = seed_baffle_closed_form(layout)
-    exact = out["clearance.seed_baffle.disk_left"].value
-    put("clearance.seed_baffle.closed_form", cf.value, parts=("seed_baffle", "disk_left"),
-        points=(tuple(cf.corner), tuple(cf.foot)),
-        note="s sin(phi/2) - (t/2) cos(phi/2) at the binding corner" + ("" if cf.valid else
-                                                                       "; nearest point off the inner face"),
-        detail={"hinge_distance_mm": cf.hinge_distance, "valid": cf.valid})
-    put("clearance.seed_baffle.closed_form_error", abs(exact - cf.value) if cf.valid else None,
-        parts=("seed_baffle", "disk_left"),
-        note="" if cf.valid else "closed form does not apply: the nearest point is off the inner face")
+    cf = seed_baffle_closed_form(ctx.result.parts.layout)
+    exact = ctx.measures["clearance.seed_baffle.disk_left"].value
+    ctx.add(_measure("clearance.seed_baffle.closed_form", cf.value, parts=("seed_baffle", "disk_left"),
+                     points=(tuple(cf.corner), tuple(cf.foot)),
+                     note="s sin(phi/2) - (t/2) cos(phi/2) at the binding corner"
+                     + ("" if cf.valid else "; nearest point off the inner face"),
+                     detail={"hinge_distance_mm": cf.hinge_distance, "valid": cf.valid}),
+            _measure("clearance.seed_baffle.closed_form_error", abs(exact - cf.value) if cf.valid else None,
+                     parts=("seed_baffle", "disk_left"),
+                     note="" if cf.valid else "closed form does not apply: the nearest point is off the inner face"))
 
-    # --- interference between every pair of parts
-    pairs, total, n_overlap = [], 0.0, 0
+
+def interference_measures(ctx: _Context) -> None:
+    """The overlap of every pair of parts (exact boolean common), and where the two disks touch."""
+    from .solids import piece_face
+
+    parts, f = ctx.result.parts, ctx.frame
+    faces = {side: piece_face(f, side, "plate") for side in ("left", "right")}
+    pairs = []
     names = list(PART_NAMES)
     for i, a in enumerate(names):
         for b in names[i + 1:]:
-            pc = _pair(a, parts[a], b, parts[b], tolerances.contact, faces, known, pieces)
-            pairs.append(pc)
-            if pc.interferes:
-                total += pc.overlap_volume
-                n_overlap += 1
-    worst = max(pairs, key=lambda p: p.overlap_volume)
+            pairs.append(_pair(ctx, a, parts[a], b, parts[b], faces))
+    ctx.pairs = tuple(pairs)
     overlapping = [p for p in pairs if p.interferes]
-    put("interference.volume", total, parts=(worst.a, worst.b) if worst.interferes else (),
-        note=", ".join(f"{p.a} / {p.b} {p.overlap_volume:.4g} mm^3" for p in overlapping),
-        points=(worst.point_a, worst.point_b) if worst.interferes else (),
-        detail={"pairs": [{"parts": [p.a, p.b], "state": p.state, "distance_mm": p.distance,
-                           "overlap_volume_mm3": p.overlap_volume} for p in pairs]})
-    put("interference.pairs", n_overlap,
-        detail={"overlapping": [[p.a, p.b] for p in pairs if p.interferes]})
-
-    # --- the disks touch only at m
+    worst = max(pairs, key=lambda p: p.overlap_volume)
+    ctx.add(_measure("interference.volume", sum(p.overlap_volume for p in overlapping),
+                     parts=(worst.a, worst.b) if worst.interferes else (),
+                     note=", ".join(f"{p.a} / {p.b} {p.overlap_volume:.4g} mm^3" for p in overlapping),
+                     points=(worst.point_a, worst.point_b) if worst.interferes else (),
+                     detail={"pairs": [{"parts": [p.a, p.b], "state": p.state, "distance_mm": p.distance,
+                                        "overlap_volume_mm3": p.overlap_volume} for p in pairs]}),
+            _measure("interference.pairs", len(overlapping),
+                     detail={"overlapping": [[p.a, p.b] for p in overlapping]}))
     dd = next(p for p in pairs if {p.a, p.b} == {"disk_left", "disk_right"})
     offsets = [max(np.linalg.norm(np.asarray(pa) - f.m), np.linalg.norm(np.asarray(pb) - f.m))
                for pa, pb in dd.points] or [math.inf]
-    put("disks.contact_offset", max(max(offsets), dd.distance, dd.depth), parts=("disk_left", "disk_right"),
-        points=(dd.point_a, dd.point_b), note=dd.state,
-        detail={"m_mm": f.m.tolist(), "solutions": len(dd.points)})
+    ctx.add(_measure("disks.contact_offset", max(max(offsets), dd.distance, dd.depth),
+                     parts=("disk_left", "disk_right"), points=(dd.point_a, dd.point_b), note=dd.state,
+                     detail={"m_mm": f.m.tolist(), "solutions": len(dd.points)}))
 
-    # --- heights
-    put("height.m_above_surface", f.m_height_above_surface, points=(tuple(f.m), (f.m[0], f.m[1], 0.0)))
-    put("height.m_above_bottom", f.m_height_above_bottom, points=(tuple(f.m), (f.m[0], f.m[1], f.bottom_z)))
-    low = min(parts["seed_baffle"].Vertices(), key=lambda v: v.Z)
-    put("height.seed_outlet_above_bottom", low.Z - f.bottom_z, parts=("seed_baffle",),
-        points=((low.X, low.Y, low.Z), (low.X, low.Y, f.bottom_z)))
 
-    # --- the furrow
-    put("furrow.eq20_width", furrow.eq20_width_mm)
-    put("furrow.surface_width", furrow.surface_width_mm)
-    put("furrow.bottom_width", furrow.bottom_width_mm,
-        note=f"slice {furrow.step_mm:g} mm above the bottom")
-    put("furrow.area", furrow.area_mm2)
-    put("furrow.surface_to_eq20_ratio", furrow.ratio)
+def height_measures(ctx: _Context) -> None:
+    f = ctx.frame
+    low = min(ctx.result.parts["seed_baffle"].Vertices(), key=lambda v: v.Z)
+    ctx.add(_measure("height.m_above_surface", f.m_height_above_surface, points=(tuple(f.m), (f.m[0], f.m[1], 0.0))),
+            _measure("height.m_above_bottom", f.m_height_above_bottom,
+                     points=(tuple(f.m), (f.m[0], f.m[1], f.bottom_z))),
+            _measure("height.seed_outlet_above_bottom", low.Z - f.bottom_z, parts=("seed_baffle",),
+                     points=((low.X, low.Y, low.Z), (low.X, low.Y, f.bottom_z))))
 
-    # --- what reaches the soil, and what of it the disks do not shelter
-    box = below_surface_box(f)
-    shelter = None
+
+def furrow_measures(ctx: _Context) -> None:
+    fr = ctx.result.furrow
+    ctx.add(_measure("furrow.eq20_width", fr.eq20_width_mm),
+            _measure("furrow.surface_width", fr.surface_width_mm),
+            _measure("furrow.bottom_width", fr.bottom_width_mm, note=f"slice {fr.step_mm:g} mm above the bottom"),
+            _measure("furrow.area", fr.area_mm2),
+            _measure("furrow.surface_to_eq20_ratio", fr.ratio))
+
+
+def soil_measures(ctx: _Context) -> None:
+    """What reaches below the soil surface, and what of it the disks do not shelter."""
+    from .solids import below_surface_box, shelter_volume
+
+    box = below_surface_box(ctx.frame)
     below, exposed = [], {}
     exposed_depth, exposed_point = 0.0, None
     for name in PART_NAMES:
-        solid = parts[name]
+        solid = ctx.result.parts[name]
         if solid.BoundingBox().zmin >= 0:
             continue
         part_below, vol = common(solid, box)
@@ -216,61 +240,79 @@ def compute_measures(design, parts, meshes: Mapping, furrow, tolerances,
         below.append(name)
         if name.startswith("disk_"):
             continue
-        shelter = shelter if shelter is not None else shelter_solid(f)
-        out_part = part_below.cut(shelter)
-        vol_out = float(out_part.Volume()) if out_part.Solids() else 0.0
+        vol_out, lowest = shelter_volume(ctx.frame, part_below, vol)
         if vol_out > VOLUME_NOISE_MM3:
             exposed[name] = vol_out
-            v = min(out_part.Vertices(), key=lambda q: q.Z)
-            if -v.Z > exposed_depth:
-                exposed_depth, exposed_point = -v.Z, (v.X, v.Y, v.Z)
-    put("soil.parts_below_surface", len(below), parts=tuple(below), detail={"parts": below})
-    put("soil.exposed_volume", sum(exposed.values()), parts=tuple(exposed),
-        note=", ".join(f"{n} {v:.4g} mm^3 outside the disks' shelter" for n, v in exposed.items())
-        + (f", down to z = {-exposed_depth:.4g} mm" if exposed else ""),
-        points=(exposed_point, (exposed_point[0], exposed_point[1], 0.0)) if exposed_point else (),
-        detail={"exposed_mm3": exposed})
-    put("soil.exposed_depth", exposed_depth, parts=tuple(exposed))
+            if -lowest[2] > exposed_depth:
+                exposed_depth, exposed_point = -lowest[2], lowest
+    ctx.add(_measure("soil.parts_below_surface", len(below), parts=tuple(below), detail={"parts": below}),
+            _measure("soil.exposed_volume", sum(exposed.values()), parts=tuple(exposed),
+                     note=", ".join(f"{n} {v:.4g} mm^3 outside the disks' shelter" for n, v in exposed.items())
+                     + (f", down to z = {-exposed_depth:.4g} mm" if exposed else ""),
+                     points=(exposed_point, (exposed_point[0], exposed_point[1], 0.0)) if exposed_point else (),
+                     detail={"exposed_mm3": exposed}),
+            _measure("soil.exposed_depth", exposed_depth, parts=tuple(exposed)))
 
-    # --- meshes
-    per_part, defective, degenerate = {}, [], 0
-    for name in PART_NAMES:
-        fig = mesh_validity(meshes[name])
-        per_part[name] = fig
-        degenerate += fig["degenerate_triangles"]
-        if not fig["valid"]:
-            defective.append(name)
-    put("mesh.defective_parts", len(defective), parts=tuple(defective), detail={"parts": per_part})
-    put("mesh.degenerate_triangles", degenerate)
-    biggest = max(per_part, key=lambda n: per_part[n]["triangles"])
-    put("mesh.max_triangles", per_part[biggest]["triangles"], parts=(biggest,))
-    put("mesh.total_triangles", sum(p["triangles"] for p in per_part.values()))
 
-    missing = [m.key for m in MEASURES if m.key not in out]
+def mesh_measures(ctx: _Context) -> None:
+    """The meshes' verdicts, as :mod:`opener_cad.mesh.quality` gives them (the report and the DEM checks
+    read the same), and their sizes."""
+    quality = ctx.result.quality
+    per_part = {name: quality[name].to_report() for name in PART_NAMES}
+    defective = [name for name in PART_NAMES if not quality[name].valid]
+    biggest = max(PART_NAMES, key=lambda n: quality[n].triangles)
+    ctx.add(_measure("mesh.defective_parts", len(defective), parts=tuple(defective),
+                     note="; ".join(f"{n}: {', '.join(quality[n].problems)}" for n in defective),
+                     detail={"parts": per_part}),
+            _measure("mesh.degenerate_triangles", sum(q.zero_area for q in quality.values())),
+            _measure("mesh.max_triangles", quality[biggest].triangles, parts=(biggest,)),
+            _measure("mesh.total_triangles", sum(q.triangles for q in quality.values())))
+
+
+#: The catalogue's groups and the function that measures each, in the catalogue's order.
+GROUPS: dict[str, Callable[[_Context], None]] = {
+    "factors": factor_measures,
+    "seed baffle": seed_baffle_measures,
+    "clearance": clearance_measures,
+    "interference": interference_measures,  # after the clearances: it reuses them
+    "heights": height_measures,
+    "furrow": furrow_measures,
+    "soil": soil_measures,
+    "mesh": mesh_measures,
+}
+
+
+def compute_measures(result: BuildResult, mirror_symmetric: bool = True) -> MeasureSet:
+    """All measures of the catalogue for one built design (see the module docstring and
+    :func:`clearance_measures` for ``mirror_symmetric``)."""
+    ctx = _Context(result, mirror_symmetric)
+    for measure_group in GROUPS.values():
+        measure_group(ctx)
+    missing = [m.key for m in MEASURES if m.key not in ctx.measures]
     if missing:  # a measure in the catalogue without code is a bug of this module
         raise RuntimeError(f"measures not computed: {missing}")
-    return MeasureSet(design.name, out, tuple(pairs))
+    return MeasureSet(result.design.name, {m.key: ctx.measures[m.key] for m in MEASURES}, ctx.pairs)
 
 
-def _pair(a, sa, b, sb, contact, faces, known, pieces) -> PairClearance:
+def _pair(ctx: _Context, a, sa, b, sb, faces) -> PairClearance:
     """Interference of two parts, reported as (part, disk) when one is a disk.
 
     A disk is its plate and its hub: a part whose measured clearances to both
-    (``known``: {(part, disk, piece): PairClearance}) are above ``contact``, or
-    whose bounding box is over 1 mm from an unmeasured piece, cannot overlap it,
-    and its distance is the nearer clearance. Otherwise the common part is
-    computed (``measure_pair``)."""
+    (``ctx.known``) are above the contact distance, or whose bounding box is over
+    1 mm from an unmeasured piece, cannot overlap it, and its distance is the
+    nearer clearance. Otherwise the common part is computed (``measure_pair``)."""
+    contact = ctx.result.tolerances.contact
     if a.startswith("disk") and not b.startswith("disk"):
         a, sa, b, sb = b, sb, a, sa
     if b.startswith("disk") and not a.startswith("disk"):
         side = b.split("_")[-1]
-        near = {piece: pc for (p, d, piece), pc in known.items() if p == a and d == b}
+        near = {piece: pc for (p, d, piece), pc in ctx.known.items() if p == a and d == b}
         clear = bool(near)
         for piece in ("plate", "hub"):
             if piece in near:
                 clear = clear and near[piece].distance > contact
             else:
-                solid = pieces.plate(side) if piece == "plate" else pieces.hub(side)
+                solid = ctx.pieces.plate(side) if piece == "plate" else ctx.pieces.hub(side)
                 clear = clear and _box_gap(sa, solid) > 1.0
         if clear:
             best = min(near.values(), key=lambda pc: pc.distance)
@@ -284,31 +326,3 @@ def _box_gap(sa, sb) -> float:
     ba, bb = sa.BoundingBox(), sb.BoundingBox()
     return max(bb.xmin - ba.xmax, ba.xmin - bb.xmax, bb.ymin - ba.ymax, ba.ymin - bb.ymax,
                bb.zmin - ba.zmax, ba.zmin - bb.zmax)
-
-
-def mesh_validity(mesh) -> dict:
-    """Watertight, consistently wound, outward (positive volume), degenerate triangles, triangle count."""
-    faces = np.asarray(mesh.faces)
-    repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 0] == faces[:, 2])
-    tiny = np.asarray(mesh.area_faces) < DEGENERATE_AREA_MM2
-    degenerate = int(np.count_nonzero(repeated | tiny))
-    watertight = bool(mesh.is_watertight)
-    consistent = bool(mesh.is_winding_consistent)
-    outward = bool(watertight and consistent and mesh.volume > 0)
-    return {"triangles": int(len(faces)), "watertight": watertight, "winding_consistent": consistent,
-            "outward_normals": outward, "degenerate_triangles": degenerate,
-            "valid": watertight and consistent and outward and degenerate == 0}
-
-
-def _jsonable(obj):
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None  # JSON has no NaN
-    return obj

@@ -10,7 +10,7 @@ import json
 from .catalogue import MEASURES
 from .checks import CheckResult
 from .deck import Deck
-from .quantities import format_value, unit_of
+from ..units import format_quantity, unit_of
 
 FORMATS = ("text", "json", "md")
 _MARK = {"pass": "ok", "fail": "FAIL", "skip": "skip"}
@@ -41,7 +41,7 @@ def _summary(result: CheckResult) -> str:
 
 
 def render_text(result: CheckResult) -> str:
-    rows = [(_MARK[v.status], v.severity, v.rule_id, format_value(v.value, v.kind), v.limit or "-", v.message)
+    rows = [(_MARK[v.status], v.severity, v.rule_id, format_quantity(v.value, v.kind), v.limit or "-", v.message)
             for v in result.verdicts]
     head = ("status", "severity", "rule", "value", "limit", "message")
     widths = [max(len(r[i]) for r in rows + [head]) for i in range(5)]
@@ -70,7 +70,7 @@ def render_markdown(result: CheckResult) -> str:
            "| rule | severity | status | value | limit | message |", "|---|---|---|---:|---|---|"]
     for v in result.verdicts:
         status = f"**{v.status}**" if v.status == "fail" else v.status
-        out.append(f"| `{v.rule_id}` | {v.severity} | {status} | {format_value(v.value, v.kind)} | "
+        out.append(f"| `{v.rule_id}` | {v.severity} | {status} | {format_quantity(v.value, v.kind)} | "
                    f"{v.limit or '-'} | {v.message} |")
     if result.failed:
         out += ["", "### Failed rules", ""]
@@ -99,7 +99,7 @@ def render_measures(measures=None, fmt: str = "text") -> str:
         head = "| measure | kind | unit |" + (" value |" if measures is not None else "") + " description |"
         out = [head, "|---|---|---|" + ("---:|" if measures is not None else "") + "---|"]
         for r in rows:
-            val = f" {format_value(r['value'], r['kind'])} |" if measures is not None else ""
+            val = f" {format_quantity(r['value'], r['kind'])} |" if measures is not None else ""
             out.append(f"| `{r['key']}` | {r['kind']} | {r['unit'] or '-'} |{val} {r['description']} |")
         return "\n".join(out) + "\n"
     if fmt != "text":
@@ -109,7 +109,7 @@ def render_measures(measures=None, fmt: str = "text") -> str:
     if measures is not None:
         out += [f"measures of design {measures.design_name}", ""]
     for r in rows:
-        val = f"{format_value(r['value'], r['kind']):>14}  " if measures is not None else ""
+        val = f"{format_quantity(r['value'], r['kind']):>14}  " if measures is not None else ""
         out.append(f"{r['key']:<{w}}  {r['kind']:<6}  {val}{r['description']}")
     return "\n".join(out) + "\n"
 

@@ -9,8 +9,8 @@ revolved and placed exactly as the disk is (left: ``frame.rotation_left`` and
 ``frame.centre_left``; right: the mirror image in y = 0). Plate and hub share
 the annulus at z' = t, so plate + hub = the disk solid (tests check the volumes).
 
-:func:`shelter_solid` is the region the disks shelter from the soil: between both
-inner faces and inside both rims.
+:func:`shelter_volume` measures a part against the region the disks shelter from the
+soil: between both inner faces and inside both rims.
 """
 
 from __future__ import annotations
@@ -69,18 +69,38 @@ def disk_pieces(frame: OpenerFrame) -> DiskPieces:
     return DiskPieces(**out)
 
 
-def shelter_solid(frame: OpenerFrame) -> cq.Solid:
-    """The disks' shelter: inside both rims (radius R about each axis) and between both inner faces.
+def shelter_cylinders(frame: OpenerFrame) -> tuple[cq.Solid, cq.Solid]:
+    """The two solids whose common part is the disks' shelter: inside both rims and between both inner faces.
 
     Each disk contributes a cylinder of radius R on its axis that starts at its
-    inner face and runs inward (away from its body) for 2R; their common part is
-    the shelter.
+    inner face and runs inward (away from its body) for 2R.
     """
     R = frame.radius
-    cyls = []
-    for centre, normal in ((frame.centre_left, frame.normal_left), (frame.centre_right, frame.normal_right)):
-        cyls.append(cq.Solid.makeCylinder(R, 2 * R, cq.Vector(*centre), cq.Vector(*(-normal))))
-    return single_solid(cyls[0].intersect(cyls[1]), "shelter")
+    return tuple(cq.Solid.makeCylinder(R, 2 * R, cq.Vector(*centre), cq.Vector(*(-normal)))
+                 for centre, normal in ((frame.centre_left, frame.normal_left),
+                                        (frame.centre_right, frame.normal_right)))
+
+
+def shelter_volume(frame: OpenerFrame, part, volume: float) -> tuple[float, tuple | None]:
+    """(volume outside the disks' shelter (mm^3), the lowest vertex of that portion or None) of ``part``,
+    a solid of ``volume`` mm^3.
+
+    The shelter itself is never built: the two cylinders are nearly tangent at a small
+    disk angle, and OCCT's common of them fails below about 0.2 deg. The part is
+    intersected with one cylinder and then the other (each a robust boolean), and its
+    portion outside the shelter is what either cylinder cuts away.
+    """
+    from .clearance import VOLUME_NOISE_MM3, common
+
+    left, right = shelter_cylinders(frame)
+    inside, _ = common(part, left)
+    _, inside_volume = common(inside, right)
+    outside = volume - inside_volume
+    if outside <= VOLUME_NOISE_MM3:
+        return outside, None
+    cut = [part.cut(c) for c in (left, right)]
+    lowest = min((v for piece in cut if piece.Solids() for v in piece.Vertices()), key=lambda v: v.Z)
+    return outside, (lowest.X, lowest.Y, lowest.Z)
 
 
 def below_surface_box(frame: OpenerFrame) -> cq.Solid:

@@ -8,7 +8,7 @@ This mesher keeps OCCT's discretisation of the B-rep edges (which lies within th
 deflection) and re-triangulates every face in its own parameter plane:
 
 1. OCCT meshes the solid within the absolute deflection (as
-   :func:`opener_cad.mesh.triangulate`). Coincident vertices of neighbouring faces
+   :func:`opener_cad.mesh.occt.triangulate`). Coincident vertices of neighbouring faces
    are merged, so each B-rep edge is one chain of mesh edges shared by its faces.
 2. Each face is triangulated in its (u, v) parameter plane, scaled so that
    lengths are about true (a cylinder's u times its radius), by a Delaunay
@@ -26,8 +26,12 @@ Curved faces are refined to a smaller angle than flat ones (:data:`CURVED_TARGET
 a cylinder is long and thin next to its chord length and a high bound would
 multiply its triangles. A face of a type without a closed form of the chord
 error (not a plane, cylinder or cone), or whose boundary could not be recovered,
-keeps OCCT's triangles (cut at the split points). :mod:`.mesh_quality` checks
+keeps OCCT's triangles (cut at the split points). :mod:`.quality` checks
 the result; it is watertight, wound outward, and within the deflection.
+
+The work is numpy throughout (boundaries, point-in-face tests, the choice of
+new points, the closure check); Qhull (scipy) makes each Delaunay triangulation
+and OCCT evaluates the surfaces.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..tolerances import DEFAULT_TOLERANCES, Tolerances
+from .quality import triangle_angles
 
 #: Smallest angle (deg) the refinement aims at on flat faces. Ruppert's algorithm
 #: terminates for bounds up to about 20.7 deg when the boundary has no acute
@@ -72,42 +77,76 @@ class _Face:
         return self.gid[self.tris]
 
 
+def _key(a: int, b: int) -> tuple[int, int]:
+    return (a, b) if a < b else (b, a)
+
+
 class _Mesh:
-    """Global vertices and the midpoint splits of edges (keyed by vertex pairs)."""
+    """Global vertices (a growing numpy array) and the midpoint splits of edges (keyed by vertex pairs)."""
 
     def __init__(self, vertices: np.ndarray):
-        self.v = [np.asarray(p, dtype=float) for p in vertices]
+        self._v = np.array(vertices, dtype=float).reshape(-1, 3)
+        self.n = len(self._v)
         self.splits: dict[tuple[int, int], int] = {}
-        self.version = 0  # counts splits, so faces can cache their boundary
+        self._root: dict[tuple[int, int], tuple[int, int]] = {}  # a piece of an edge -> the edge it came from
+        self._chains: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        self._edge_index: dict[tuple[int, int], int] = {}  # registered edges (faces' boundaries) ...
+        self.splits_of_edge = np.zeros(0, dtype=np.int64)  # ... and how often each was split
+
+    def register_edges(self, pairs) -> np.ndarray:
+        """Indices into :attr:`splits_of_edge` of the edges ``pairs`` (global vertex ids)."""
+        out = [self._edge_index.setdefault(_key(int(a), int(b)), len(self._edge_index)) for a, b in pairs]
+        grow = len(self._edge_index) - len(self.splits_of_edge)
+        if grow > 0:
+            self.splits_of_edge = np.concatenate([self.splits_of_edge, np.zeros(grow, dtype=np.int64)])
+        return np.array(out, dtype=np.int64)
+
+    @property
+    def v(self) -> np.ndarray:
+        """(n, 3) vertices, mm."""
+        return self._v[:self.n]
 
     def add_vertex(self, p) -> int:
-        self.v.append(np.asarray(p, dtype=float))
-        return len(self.v) - 1
+        if self.n == len(self._v):
+            self._v = np.vstack([self._v, np.empty((max(len(self._v), 64), 3))])
+        self._v[self.n] = p
+        self.n += 1
+        return self.n - 1
 
     def split(self, a: int, b: int) -> int:
         """Split edge (a, b) at the midpoint of its chord (once); the new vertex id."""
-        key = (a, b) if a < b else (b, a)
+        key = _key(a, b)
         m = self.splits.get(key)
         if m is None:
-            m = self.add_vertex(0.5 * (self.v[a] + self.v[b]))
+            m = self.add_vertex(0.5 * (self._v[a] + self._v[b]))
             self.splits[key] = m
-            self.version += 1
+            root = self._root.get(key, key)
+            self._root[_key(a, m)] = self._root[_key(m, b)] = root
+            self._chains.pop(root, None)
+            self._chains.pop(root[::-1], None)
+            index = self._edge_index.get(root)
+            if index is not None:
+                self.splits_of_edge[index] += 1
         return m
 
-    def expand(self, a: int, b: int) -> list[tuple[int, float]]:
-        """[(vertex id, t)] from a (t = 0) to b (t = 1) after every split; t is the dyadic position."""
-        out = [(a, 0.0)]
-        stack = [(a, b, 0.0, 1.0)]
-        while stack:
-            u, w, tu, tw = stack.pop()
-            m = self.splits.get((u, w) if u < w else (w, u))
-            if m is None:
-                out.append((w, tw))
-            else:
-                tm = 0.5 * (tu + tw)
-                stack.append((m, w, tm, tw))
-                stack.append((u, m, tu, tm))
-        return out
+    def expand(self, a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
+        """(vertex ids, t) from a (t = 0) to b (t = 1) after every split; t is the dyadic position."""
+        chain = self._chains.get((a, b))
+        if chain is None:
+            ids, ts = [a], [0.0]
+            stack = [(a, b, 0.0, 1.0)]
+            while stack:
+                u, w, tu, tw = stack.pop()
+                m = self.splits.get(_key(u, w))
+                if m is None:
+                    ids.append(w)
+                    ts.append(tw)
+                else:
+                    tm = 0.5 * (tu + tw)
+                    stack.append((m, w, tm, tw))
+                    stack.append((u, m, tu, tm))
+            chain = self._chains[(a, b)] = (np.array(ids, dtype=np.int64), np.array(ts))
+        return chain
 
 
 # ---------------------------------------------------------------------------
@@ -119,7 +158,7 @@ def occt_faces(solid, tolerances: Tolerances) -> tuple[np.ndarray, list[_Face]]:
     from OCP.BRepAdaptor import BRepAdaptor_Surface
     from OCP.GeomAbs import GeomAbs_Cone, GeomAbs_Cylinder, GeomAbs_Plane
 
-    from ..mesh import occt_face_meshes
+    from .occt import occt_face_meshes
 
     raw = []
     for fm in occt_face_meshes(solid, tolerances):
@@ -157,21 +196,6 @@ def occt_faces(solid, tolerances: Tolerances) -> tuple[np.ndarray, list[_Face]]:
 # geometry helpers
 
 
-def triangle_angles(tri: np.ndarray) -> np.ndarray:
-    """Angles (deg) of triangles ``tri`` (k, 3, d), d = 2 or 3; shape (k, 3)."""
-    out = np.empty(tri.shape[:2])
-    for i in range(3):
-        u = tri[:, (i + 1) % 3] - tri[:, i]
-        w = tri[:, (i + 2) % 3] - tri[:, i]
-        nu = np.linalg.norm(u, axis=1)
-        nw = np.linalg.norm(w, axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = np.einsum("ij,ij->i", u, w) / (nu * nw)
-        c = np.where(np.isfinite(c), c, 1.0)  # a zero-length edge counts as a zero angle
-        out[:, i] = np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
-    return out
-
-
 def _circumcentres(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Circumcentres (k, 2) and radii (k,) of 2-D triangles ``p`` (k, 3, 2)."""
     a, b, c = p[:, 0], p[:, 1], p[:, 2]
@@ -206,26 +230,38 @@ def _boundary_loops(tris: np.ndarray) -> list[list[int]]:
     return loops
 
 
-def _polygon_area(p: np.ndarray) -> float:
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
 class _Domain:
-    """Point-in-face test in the scaled parameter plane: inside the outer loop, outside the holes."""
+    """Point-in-face test in the scaled parameter plane: inside the outer loop, outside the holes.
 
-    def __init__(self, pts: np.ndarray, loops_idx: list[list[int]]):
-        from matplotlib.path import Path
+    The even-odd rule over the edges of every loop at once (the holes lie inside the
+    outer loop): a point is inside when a ray from it towards +u crosses an odd number
+    of edges. Only the pairs of an edge and a point within the edge's v-span are
+    tested (the points sorted by v, each edge's span found by bisection).
+    """
 
-        self.paths = [Path(pts[lp]) for lp in loops_idx]
-        self.outer = int(np.argmax([abs(_polygon_area(pts[lp])) for lp in loops_idx]))
+    def __init__(self, pts: np.ndarray, loops_idx: list[np.ndarray]):
+        a = np.concatenate([pts[lp] for lp in loops_idx])
+        b = np.concatenate([pts[np.roll(lp, -1)] for lp in loops_idx])
+        keep = a[:, 1] != b[:, 1]  # a horizontal edge is never crossed
+        self.a, self.b = a[keep], b[keep]
+        self.low = np.minimum(self.a[:, 1], self.b[:, 1])
+        self.high = np.maximum(self.a[:, 1], self.b[:, 1])
 
     def contains(self, q: np.ndarray) -> np.ndarray:
-        ok = self.paths[self.outer].contains_points(q)
-        for i, path in enumerate(self.paths):
-            if i != self.outer:
-                ok &= ~path.contains_points(q)
-        return ok
+        q = np.asarray(q, dtype=float).reshape(-1, 2)
+        order = np.argsort(q[:, 1], kind="stable")
+        qy = q[order, 1]
+        # edge e straddles the ray of point p when low_e <= p_v < high_e
+        lo = np.searchsorted(qy, self.low, side="left")
+        counts = np.searchsorted(qy, self.high, side="left") - lo
+        edge = np.repeat(np.arange(len(counts)), counts)
+        starts = np.cumsum(counts) - counts
+        point = order[lo[edge] + np.arange(len(edge)) - starts[edge]]
+        a, b = self.a[edge], self.b[edge]
+        py = q[point, 1]
+        x_cross = a[:, 0] + (py - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+        crossings = np.bincount(point[q[point, 0] < x_cross], minlength=len(q))
+        return crossings % 2 == 1
 
 
 # ---------------------------------------------------------------------------
@@ -253,14 +289,14 @@ class _FaceRemesher:
         self.q = face.uv * np.array([su, sv])  # scaled parameters of OCCT's nodes
         ends = np.array([(face.gid[a], face.gid[lp[(i + 1) % len(lp)]])
                          for lp in self.loops for i, a in enumerate(lp)])
-        v = np.array([mesh.v[i] for i in ends.reshape(-1)]).reshape(-1, 2, 3)
+        v = mesh.v[ends.reshape(-1)].reshape(-1, 2, 3)
+        self.edges = mesh.register_edges(ends)  # the B-rep boundary as OCCT meshed it
         # segments are not split below this: keeps shell-splitting at acute corners finite
         self.min_split = 0.05 * float(np.linalg.norm(v[:, 1] - v[:, 0], axis=1).min())
         self.interior = np.empty((0, 2))
         self.key = None
         self.refining = False
         self._boundary = None
-        self._key_version = -1
         t = self.q[face.tris]
         signed = ((t[:, 1, 0] - t[:, 0, 0]) * (t[:, 2, 1] - t[:, 0, 1])
                   - (t[:, 1, 1] - t[:, 0, 1]) * (t[:, 2, 0] - t[:, 0, 0]))
@@ -271,50 +307,49 @@ class _FaceRemesher:
 
     def boundary(self):
         """(global ids, scaled 2-D points, segments (m, 2) as indices, loops as index lists)."""
-        if self._boundary is not None and self._boundary[0] == self.mesh.version:
+        key = self.boundary_key()
+        if self._boundary is not None and self._boundary[0] == key:
             return self._boundary[1]
-        gid, pts, segs, loops_idx = [], [], [], []
         g = self.face.gid
+        ids, ts, first, second, segs, loops_idx = [], [], [], [], [], []
+        start = 0
         for lp in self.loops:
-            start = len(gid)
-            for i, a in enumerate(lp):
-                b = lp[(i + 1) % len(lp)]
-                chain = self.mesh.expand(int(g[a]), int(g[b]))[:-1]
-                qa, qb = self.q[a], self.q[b]
-                for vid, t in chain:
-                    gid.append(vid)
-                    pts.append(qa + t * (qb - qa))
-            k = len(gid) - start
-            loops_idx.append(list(range(start, start + k)))
-            segs.extend((start + i, start + (i + 1) % k) for i in range(k))
-        out = gid, np.array(pts), np.array(segs, dtype=np.int64), loops_idx
-        self._boundary = (self.mesh.version, out)
+            chains = [self.mesh.expand(int(g[a]), int(g[b])) for a, b in zip(lp, lp[1:] + lp[:1])]
+            counts = [len(cid) - 1 for cid, _ in chains]
+            ids += [cid[:-1] for cid, _ in chains]
+            ts += [ct[:-1] for _, ct in chains]
+            first.append(np.repeat(lp, counts))
+            second.append(np.repeat(lp[1:] + lp[:1], counts))
+            idx = np.arange(start, start + sum(counts))
+            loops_idx.append(idx)
+            segs.append(np.column_stack([idx, np.roll(idx, -1)]))
+            start += len(idx)
+        gid = np.concatenate(ids)
+        t = np.concatenate(ts)[:, None]
+        qa, qb = self.q[np.concatenate(first)], self.q[np.concatenate(second)]
+        out = gid, qa + t * (qb - qa), np.concatenate(segs).astype(np.int64), loops_idx
+        self._boundary = (key, out)
         return out
 
     def _stamp(self) -> None:
         """Remember the boundary this face was triangulated with."""
-        self._key_version = -1
         self.key = self.boundary_key()
-        self._key_version = self.mesh.version
 
-    def boundary_key(self):
-        if self._key_version == self.mesh.version and self.key is not None:
-            return self.key  # no edge was split since: the boundary is the same
-        g = self.face.gid
-        return tuple(len(self.mesh.expand(int(g[a]), int(g[lp[(i + 1) % len(lp)]])))
-                     for lp in self.loops for i, a in enumerate(lp))
+    def boundary_key(self) -> int:
+        """How often the face's boundary edges have been split: it changes exactly when the boundary does."""
+        return int(self.mesh.splits_of_edge[self.edges].sum())
 
     def split_segments(self, gid, segs, which) -> bool:
         """Split the chosen boundary segments (for every face, at chord midpoints); whether any was."""
-        done = False
-        v = self.mesh.v
-        for s in which:
-            a, b = gid[segs[s, 0]], gid[segs[s, 1]]
-            d = v[a] - v[b]
-            if float(d @ d) > 4 * self.min_split * self.min_split:
-                self.mesh.split(a, b)
-                done = True
-        return done
+        which = np.asarray(which, dtype=np.int64)
+        if len(which) == 0:
+            return False
+        a, b = gid[segs[which, 0]], gid[segs[which, 1]]
+        d = self.mesh.v[a] - self.mesh.v[b]
+        long_enough = np.einsum("ij,ij->i", d, d) > 4 * self.min_split * self.min_split
+        for u, w in zip(a[long_enough].tolist(), b[long_enough].tolist()):
+            self.mesh.split(u, w)
+        return bool(long_enough.any())
 
     def condition_boundary(self) -> None:
         """Split segments that are too long or have another boundary vertex in their diametral circle."""
@@ -330,7 +365,7 @@ class _FaceRemesher:
             other = (idx != segs[:, [0]]) & (idx != segs[:, [1]])
             bad = (other & (d < half[:, None] * (1 - 1e-9))).any(axis=1)
             if self.max_edge is not None:
-                v = np.array([self.mesh.v[i] for i in gid])
+                v = self.mesh.v[gid]
                 bad |= np.linalg.norm(v[segs[:, 1]] - v[segs[:, 0]], axis=1) > self.max_edge
             if not bad.any() or not self.split_segments(gid, segs, np.nonzero(bad)[0]):
                 return
@@ -378,7 +413,7 @@ class _FaceRemesher:
         if self.face.kind == "plane" or self.refining:
             return None
         tris = _apply_splits(self.mesh, self.face.global_tris())
-        p = np.array(self.mesh.v)[tris]
+        p = self.mesh.v[tris]
         if triangle_angles(p).min() < CURVED_KEEP_DEG:
             return None
         if self.max_edge is not None and np.linalg.norm(p - np.roll(p, 1, axis=1), axis=2).max() > self.max_edge:
@@ -425,18 +460,10 @@ class _FaceRemesher:
             if len(cand):
                 keep = dom.contains(cand)
                 cand, crad = cand[keep], crad[keep]
-            chosen = []
-            if len(cand):
-                dmin, _ = cKDTree(pts).query(cand)
-                for i in range(len(cand)):
-                    if dmin[i] < 0.25 * crad[i]:
-                        continue
-                    if chosen and np.min(np.linalg.norm(np.array(chosen) - cand[i], axis=1)) < 0.5 * crad[i]:
-                        continue
-                    chosen.append(cand[i])
-            if chosen:
-                self.interior = np.vstack([self.interior, np.array(chosen)])
-            if not split and not chosen:
+            chosen = _spread_out(cand, crad, pts) if len(cand) else cand
+            if len(chosen):
+                self.interior = np.vstack([self.interior, chosen])
+            if not split and not len(chosen):
                 break
         self.condition_boundary()
         gid, bp, segs, loops_idx = self.boundary()
@@ -454,21 +481,37 @@ class _FaceRemesher:
         simp = np.where(((cross < 0) == (self.winding > 0))[:, None], simp[:, [0, 2, 1]], simp)
         if not _free_edges_are(simp, segs):
             return None, False
-        ids = list(gid)
-        for p in self.to3d(interior):
-            ids.append(self.mesh.add_vertex(p))
+        new = [self.mesh.add_vertex(p) for p in self.to3d(interior)]
         self._stamp()
-        return np.array(ids, dtype=np.int64)[simp], True
+        return np.concatenate([gid, np.array(new, dtype=np.int64)])[simp], True
+
+
+def _spread_out(cand: np.ndarray, crad: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """The candidate points (in order) kept for insertion: none nearer than a quarter of its circumradius
+    ``crad`` to a point of ``pts``, none nearer than half its circumradius to a candidate kept before it."""
+    from scipy.spatial import cKDTree
+
+    dmin, _ = cKDTree(pts).query(cand)
+    ok = dmin >= 0.25 * crad
+    cand, crad = cand[ok], crad[ok]
+    kept = np.zeros(len(cand), dtype=bool)
+    for s in range(0, len(cand), 256):  # rows in blocks: the distance matrix stays small
+        e = min(s + 256, len(cand))
+        near = np.linalg.norm(cand[s:e, None, :] - cand[None, :e, :], axis=2) < 0.5 * crad[s:e, None]
+        for i in range(s, e):  # greedy in order: each test sees the choices before it
+            kept[i] = not (near[i - s, :i] & kept[:i]).any()
+    return cand[kept]
 
 
 def _free_edges_are(simp: np.ndarray, segs: np.ndarray) -> bool:
     """Whether the triangles' free edges are exactly the boundary segments, in their direction."""
-    directed = np.concatenate([simp[:, [0, 1]], simp[:, [1, 2]], simp[:, [2, 0]]])
-    present = {(int(a), int(b)) for a, b in directed}
-    if len(present) != len(directed):
+    directed = np.concatenate([simp[:, [0, 1]], simp[:, [1, 2]], simp[:, [2, 0]]]).astype(np.int64)
+    n = int(max(directed.max(initial=0), segs.max(initial=0))) + 1
+    code = directed[:, 0] * n + directed[:, 1]
+    if len(np.unique(code)) != len(code):
         return False
-    free = {(a, b) for a, b in present if (b, a) not in present}
-    return free == {(int(a), int(b)) for a, b in segs}
+    free = np.sort(code[~np.isin(directed[:, 1] * n + directed[:, 0], code)])
+    return np.array_equal(free, np.unique(segs[:, 0].astype(np.int64) * n + segs[:, 1]))
 
 
 # ---------------------------------------------------------------------------
@@ -510,13 +553,14 @@ def _ear_clip(poly: list[int], v: list[np.ndarray]) -> list[tuple[int, int, int]
 def _apply_splits(mesh: _Mesh, tris: np.ndarray) -> np.ndarray:
     """Global triangles cut at the split points of their edges."""
     out = []
+    split = mesh.splits
     for a, b, c in tris.tolist():
-        poly = ([i for i, _ in mesh.expand(a, b)[:-1]] + [i for i, _ in mesh.expand(b, c)[:-1]]
-                + [i for i, _ in mesh.expand(c, a)[:-1]])
-        if len(poly) == 3:
+        if _key(a, b) not in split and _key(b, c) not in split and _key(c, a) not in split:
             out.append((a, b, c))
-        else:
-            out.extend(_ear_clip(poly, mesh.v))
+            continue
+        poly = (mesh.expand(a, b)[0][:-1].tolist() + mesh.expand(b, c)[0][:-1].tolist()
+                + mesh.expand(c, a)[0][:-1].tolist())
+        out.extend(_ear_clip(poly, mesh.v))
     return np.array(out, dtype=np.int64).reshape(-1, 3)
 
 
@@ -538,9 +582,9 @@ def dem_mesh(solid, tolerances: Tolerances = DEFAULT_TOLERANCES, max_edge: float
     """A DEM-quality ``trimesh.Trimesh`` (mm) of one CadQuery solid.
 
     ``tolerances.mesh_deflection`` bounds the distance to the exact surface (as for
-    :func:`opener_cad.mesh.tessellate`); ``max_edge`` (mm, or None for no limit)
+    :func:`opener_cad.mesh.occt.tessellate`); ``max_edge`` (mm, or None for no limit)
     bounds every triangle edge. See the module text for the method and
-    :func:`opener_cad.dem.mesh_quality.check_mesh` for the checks.
+    :func:`opener_cad.mesh.quality.mesh_quality` for the checks.
     """
     from ..errors import ParameterError
 
@@ -549,8 +593,8 @@ def dem_mesh(solid, tolerances: Tolerances = DEFAULT_TOLERANCES, max_edge: float
     try:
         result, stats = _remesh(solid, tolerances, max_edge)
     except (ValueError, RuntimeError, ArithmeticError):
-        # last resort, never expected: OCCT's own mesh (check_mesh will say what is wrong with it)
-        from ..mesh import tessellate
+        # last resort, never expected: OCCT's own mesh (mesh_quality will say what is wrong with it)
+        from .occt import tessellate
 
         result = tessellate(solid, tolerances)
         stats = RemeshStats(len(solid.Faces()), 0, len(solid.Faces()))
@@ -597,7 +641,7 @@ def _remesh(solid, tolerances: Tolerances, max_edge: float | None):
         tris = done.get(id(face))
         out.append(tris if tris is not None else _apply_splits(mesh, face.global_tris()))
     tris = np.vstack(out)
-    verts = np.array(mesh.v)
+    verts = mesh.v
     used = np.unique(tris)
     remap = np.full(len(verts), -1, dtype=np.int64)
     remap[used] = np.arange(len(used))

@@ -1,4 +1,4 @@
-"""Tessellation of the exact solids into triangle meshes (trimesh), and mesh figures.
+"""OCCT's tessellation of the exact solids into triangle meshes (trimesh).
 
 OCCT meshes each face on its own but discretises every shared edge once, so
 merging coincident vertices gives a closed (watertight) mesh. The mesh lies
@@ -8,11 +8,10 @@ within ``Tolerances.mesh_deflection`` (mm) of the exact surface.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
 
-from .tolerances import DEFAULT_TOLERANCES, Tolerances
+from ..tolerances import DEFAULT_TOLERANCES, Tolerances
 
 
 @dataclass(frozen=True)
@@ -83,26 +82,9 @@ def tessellate(solid, tolerances: Tolerances = DEFAULT_TOLERANCES):
     v, f = triangulate(solid, tolerances)
     mesh = trimesh.Trimesh(vertices=v, faces=f, process=False, validate=False)
     mesh.merge_vertices(digits_vertex=6)
-    # drop triangles whose corners merged into fewer (zero area after the merge)
-    mesh.update_faces(mesh.nondegenerate_faces(height=1e-9))
+    # drop triangles whose corners merged into fewer (whether the rest is a valid mesh is
+    # opener_cad.mesh.quality's verdict)
+    f = mesh.faces
+    mesh.update_faces((f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0]))
     mesh.remove_unreferenced_vertices()
     return mesh
-
-
-def tessellate_parts(solids: Mapping[str, object], tolerances: Tolerances = DEFAULT_TOLERANCES) -> dict:
-    """``{name: Trimesh}`` for ``{name: solid}``."""
-    return {name: tessellate(solid, tolerances) for name, solid in solids.items()}
-
-
-def mesh_figures(mesh) -> dict:
-    """Figures of a mesh that reports and checks use: triangle count, closure, winding, volume (mm^3)."""
-    watertight = bool(mesh.is_watertight)
-    consistent = bool(mesh.is_winding_consistent)
-    return {
-        "triangles": int(len(mesh.faces)),
-        "watertight": watertight,
-        "winding_consistent": consistent,
-        # trimesh's volume is meaningless unless the mesh is closed and consistently wound
-        "volume_mm3": float(mesh.volume) if watertight and consistent else None,
-        "outward_normals": bool(watertight and consistent and mesh.volume > 0),
-    }

@@ -58,16 +58,3 @@ def mass_properties(solid, density_kg_m3: float = STEEL_DENSITY_KG_M3) -> MassPr
         centre_of_mass_mm=np.array([c.X(), c.Y(), c.Z()]),
         inertia_com_kg_m2=tensor * MM5_TO_M5 * density_kg_m3,
     )
-
-
-def mesh_mass_properties(mesh, density_kg_m3: float = STEEL_DENSITY_KG_M3) -> MassProperties:
-    """The same from a closed mesh (mm) by trimesh's surface integrals: an independent check."""
-    mp = mesh.mass_properties
-    volume = float(mp["volume"])
-    # trimesh gives the tensor about the centre of mass for density 1 (mm^5)
-    return MassProperties(
-        volume_mm3=volume,
-        mass_kg=volume * MM3_TO_M3 * density_kg_m3,
-        centre_of_mass_mm=np.asarray(mp["center_mass"], dtype=float),
-        inertia_com_kg_m2=np.asarray(mp["inertia"], dtype=float) * MM5_TO_M5 * density_kg_m3,
-    )

@@ -1,6 +1,6 @@
 """``opener-cad doe``: the paper's Box-Behnken study (design, batch build, fit, optimum, plots).
 
-Only this module prints; numpy, scipy and matplotlib are imported inside the commands.
+numpy, scipy and matplotlib are imported inside the commands.
 """
 
 from __future__ import annotations
@@ -10,36 +10,24 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .cli_common import fail, run_guarded
+from .common import CommandGroup, FormatOption, check_format, fail, run_guarded
 
-doe_app = typer.Typer(
-    help="The Box-Behnken study: build every run, fit the quadratic models, find the optimum, plot.",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-)
+group = CommandGroup("doe", "The Box-Behnken study: build every run, fit the quadratic models, find the optimum, "
+                     "plot.")
 
 LevelsOption = Annotated[Optional[Path], typer.Option(
     "--levels", help="TOML levels file (factors and levels with units) [default: the paper's Table 2]",
     show_default=False)]
 ResultsArg = Annotated[Path, typer.Argument(help="results CSV: the run table with the response columns "
                                             "filled in (e.g. the paper's Table 3, see 'doe example')")]
-FormatOption = Annotated[str, typer.Option("--format", help="text, json or markdown")]
 GoalOption = Annotated[List[str], typer.Option("--goal", help="RESPONSE=min or RESPONSE=max (repeat per response)")]
-
-
-def _check_format(fmt: str) -> None:
-    from .doe.render import FORMATS
-
-    if fmt not in FORMATS:
-        fail(f"--format = {fmt}: allowed are {', '.join(FORMATS)}")
 
 
 def _load(results: Path, levels: Optional[Path], responses: Optional[List[str]] = None):
     """Read the results (with the levels file's coding if given) and fit every response."""
-    from .doe.levels import load_levels
-    from .doe.results import match_response, read_results
-    from .doe.rsm import fit_results
+    from ..doe.levels import load_levels
+    from ..doe.results import match_response, read_results
+    from ..doe.rsm import fit_results
 
     factors = load_levels(levels).factors if levels is not None else None
     res = read_results(results, factors)
@@ -49,7 +37,7 @@ def _load(results: Path, levels: Optional[Path], responses: Optional[List[str]] 
         for r in responses:
             match = match_response(r, list(res.responses))
             if match is None:
-                from .doe.errors import DoeError
+                from ..doe.errors import DoeError
 
                 raise DoeError(f"{results}: missing column: {r!r} is not a response column "
                                f"(they are {', '.join(res.responses)})")
@@ -59,7 +47,7 @@ def _load(results: Path, levels: Optional[Path], responses: Optional[List[str]] 
 
 def _goal_names(goals: List[str]) -> List[str]:
     """The responses the goals name (only those are fitted: other columns may still be empty)."""
-    from .doe.errors import DoeError
+    from ..doe.errors import DoeError
 
     names = []
     for g in goals:
@@ -75,22 +63,13 @@ def _write_or_echo(text: str, out: Optional[Path], force: bool) -> None:
     if out is None:
         typer.echo(text, nl=False)
         return
-    from .errors import OutputError, OutputExistsError
-    from .exporters.atomic import write_text_atomic
+    from ..exporters.atomic import write_output_file
 
-    if out.exists() and not force:
-        raise OutputExistsError(str(out))
-    if out.is_dir():
-        raise OutputError(str(out), "it is a folder, not a file")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(out, text)
-    except OSError as exc:
-        raise OutputError(str(out), exc.strerror or str(exc)) from None
+    write_output_file(out, text, force)
     typer.echo(f"wrote {out}")
 
 
-@doe_app.command("bbd")
+@group.command("bbd")
 def bbd_command(
     out: Annotated[Path, typer.Option("--out", help="study folder: run_table.csv, doe.json, run_NN/")],
     levels: LevelsOption = None,
@@ -114,16 +93,16 @@ def bbd_command(
     if seed is not None and not randomize:
         fail("--seed needs --randomize")
     if not table_only and jobs != 1:
-        from .doe.batch import start_workers_early
+        from ..doe.batch import start_workers_early
 
         start_workers_early()  # the workers' libraries load while the run table is written
 
     def prepare():
         import secrets
 
-        from .doe import study
-        from .doe.bbd import make_runs
-        from .doe.levels import TABLE2, load_levels
+        from ..doe import study
+        from ..doe.bbd import make_runs
+        from ..doe.levels import TABLE2, load_levels
 
         lv = load_levels(levels) if levels is not None else TABLE2
         s = seed
@@ -146,7 +125,7 @@ def bbd_command(
     if table_only:
         return
 
-    from .doe.batch import build_runs, default_workers
+    from ..doe.batch import build_runs, default_workers
 
     designs = run_guarded(lambda: [(r.name, lv.design(dict(zip(lv.keys, r.actual)), r.name)) for r in runs])
     workers = jobs if jobs is not None else default_workers()
@@ -170,7 +149,7 @@ def bbd_command(
                f"opener-cad doe fit {out}/run_table.csv")
 
 
-@doe_app.command("fit")
+@group.command("fit")
 def fit_command(
     results: ResultsArg,
     fmt: FormatOption = "text",
@@ -180,10 +159,10 @@ def fit_command(
     force: Annotated[bool, typer.Option("--force", help="overwrite --out")] = False,
 ) -> None:
     """Fit the full quadratic model to every response: ANOVA, fit statistics, coefficients, equations."""
-    _check_format(fmt)
+    check_format(fmt)
 
     def run():
-        from .doe.render import render_fits
+        from ..doe.render import render_fits
 
         _, fits = _load(results, levels, response)
         _write_or_echo(render_fits(fits, fmt), out, force)
@@ -191,7 +170,7 @@ def fit_command(
     run_guarded(run)
 
 
-@doe_app.command("optimize")
+@group.command("optimize")
 def optimize_command(
     results: ResultsArg,
     goal: GoalOption,
@@ -208,13 +187,13 @@ def optimize_command(
     Where D = 1 over a region the region's bounds are reported, and the point
     deepest inside it is the one chosen (and built with --build).
     """
-    _check_format(fmt)
+    check_format(fmt)
     if solutions < 1:
         fail(f"--solutions {solutions}: at least 1")
 
     def run():
-        from .doe.desirability import optimize, parse_goal
-        from .doe.render import render_optimum
+        from ..doe.desirability import optimize, parse_goal
+        from ..doe.render import render_optimum
 
         res, fits = _load(results, levels, _goal_names(goal))
         goals = [parse_goal(g, fits) for g in goal]
@@ -227,8 +206,8 @@ def optimize_command(
         return
 
     def do_build():
-        from .build import build_to_folder
-        from .doe.levels import TABLE2, load_levels
+        from ..pipeline import build_to_folder
+        from ..doe.levels import TABLE2, load_levels
 
         base = (load_levels(levels) if levels is not None else TABLE2).base
         best = opt.best
@@ -241,7 +220,7 @@ def optimize_command(
     typer.echo(f"built the optimum ({pt}) into {build}/")
 
 
-@doe_app.command("plot")
+@group.command("plot")
 def plot_command(
     results: ResultsArg,
     out: Annotated[Path, typer.Option("--out", help="folder for the PNG files")],
@@ -261,15 +240,15 @@ def plot_command(
     def run():
         import numpy as np
 
-        from .exporters.atomic import staged_folder
-        from .exporters.png import write_png
-        from .doe.plots import all_figures
+        from ..exporters.atomic import staged_folder
+        from ..exporters.png import write_png
+        from ..doe.plots import all_figures
 
         res, fits = _load(results, levels, response)
         k = len(res.factors)
         hold, mark = np.zeros(k), None
         if at == "optimum":
-            from .doe.desirability import optimize, parse_goal
+            from ..doe.desirability import optimize, parse_goal
 
             _, goal_fits = _load(results, levels, _goal_names(goal))
             goals = [parse_goal(g, goal_fits) for g in goal]
@@ -286,7 +265,7 @@ def plot_command(
     typer.echo(f"wrote {len(names)} PNG files into {out}/")
 
 
-@doe_app.command("example")
+@group.command("example")
 def example_command(
     out: Annotated[Optional[Path], typer.Option("--out", help="copy it to this file instead of printing")] = None,
     force: Annotated[bool, typer.Option("--force", help="overwrite --out")] = False,
@@ -294,7 +273,7 @@ def example_command(
     """Print the paper's Table 3 (17 runs with both responses), the example results file."""
 
     def run():
-        from .doe.results import table3_path
+        from ..doe.results import table3_path
 
         _write_or_echo(table3_path().read_text(encoding="utf-8"), out, force)
 

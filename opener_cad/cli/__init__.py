@@ -1,0 +1,49 @@
+"""The command-line interface (typer): the only code that prints.
+
+The app is built here from the command groups, one module each; every group is a
+:class:`~opener_cad.cli.common.CommandGroup` and is registered the same way
+(docs/developing.md, "Adding a command group"). Heavy libraries (CadQuery,
+trimesh, matplotlib, scipy) are imported inside the commands, so
+``opener-cad --help`` answers at once. Every
+:class:`~opener_cad.errors.OpenerError` becomes one line on stderr and exit 2.
+"""
+
+import sys
+
+import typer
+
+from ..errors import OpenerError
+from . import build, dem, doe, rules
+from .common import new_typer
+
+app = new_typer("Parametric CAD, design rules and DEM export for the double-disk furrow opener.",
+                name="opener-cad")
+
+
+@app.callback()
+def _root() -> None:
+    """Parametric CAD, design rules and DEM export for the double-disk furrow opener.
+
+    Values take units: "344 mm", "13.5 in", "12.9 deg", "0.22 rad"; a bare number
+    is read in the parameter's listed unit (mm or deg).
+    """
+
+
+#: Every command group, in the order of ``opener-cad --help``.
+GROUPS = (build.group, rules.check_group, rules.group, dem.group, doe.group)
+
+for _group in GROUPS:
+    _group.register(app)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    try:
+        app()
+    except OpenerError as exc:  # pragma: no cover - commands already guard
+        typer.echo(f"opener-cad: error: {exc}", err=True)
+        sys.exit(2)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
