@@ -11,10 +11,10 @@ import time
 
 
 def main() -> None:
-    from opener_cad.dem.mesh_quality import check_mesh
-    from opener_cad.dem.remesh import dem_mesh
     from opener_cad.design import Design
-    from opener_cad.mesh import tessellate
+    from opener_cad.mesh.occt import tessellate
+    from opener_cad.mesh.quality import stored_quality as check_mesh
+    from opener_cad.mesh.remesh import dem_mesh
     from opener_cad.parts import build_parts
     from opener_cad.tolerances import Tolerances
 
@@ -31,8 +31,8 @@ def main() -> None:
         t2 = time.perf_counter()
         total[0] += t1 - t
         total[1] += t2 - t1
-        print(f"{name:<12} {plain.triangles:>9} {plain.min_angle_deg:>8.3f} {'yes' if plain.passes else 'no':>3} "
-              f"{t1 - t:>6.3f} | {dem.triangles:>8} {dem.min_angle_deg:>8.3f} {'yes' if dem.passes else 'no':>3} "
+        print(f"{name:<12} {plain.triangles:>9} {plain.min_angle_deg:>8.3f} {'yes' if plain.valid else 'no':>3} "
+              f"{t1 - t:>6.3f} | {dem.triangles:>8} {dem.min_angle_deg:>8.3f} {'yes' if dem.valid else 'no':>3} "
               f"{t2 - t1:>6.3f}")
     print(f"{'all parts':<12} {'':>9} {'':>8} {'':>3} {total[0]:>6.3f} | {'':>8} {'':>8} {'':>3} {total[1]:>6.3f}")
     print()
@@ -46,7 +46,7 @@ def main() -> None:
             qs = [check_mesh(dem_mesh(s, Tolerances(mesh_deflection=tol), e)) for _, s in parts.items()]
             dt = time.perf_counter() - t
             cells.append(f"{sum(q.triangles for q in qs):>7} ({min(q.min_angle_deg for q in qs):4.1f}; {dt:5.2f} s)"
-                         + ("" if all(q.passes for q in qs) else " FAIL"))
+                         + ("" if all(q.valid for q in qs) else " FAIL"))
         print(f"{tol:>7g} mm " + " ".join(f"{c:>26}" for c in cells))
 
 

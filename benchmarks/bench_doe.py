@@ -44,7 +44,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=17, help="build only the first N runs")
     args = ap.parse_args()
 
-    from opener_cad import build  # noqa: F401 - load CadQuery once, before either timing
+    import cadquery  # noqa: F401 - load CadQuery once, before either timing
     from opener_cad.doe.batch import build_runs, default_workers
     from opener_cad.doe.bbd import make_runs
     from opener_cad.doe.levels import TABLE2

@@ -113,6 +113,10 @@ PARAMETERS: tuple[Param, ...] = (
 
 PARAMETER_BY_KEY: dict[str, Param] = {p.key: p for p in PARAMETERS}
 
+#: The thinnest wall or web of material (mm) the relations between parameters may leave
+#: (see Design._check_relations).
+MIN_WALL_MM = 1.0
+
 #: The three factors of the paper's study, in the paper's order.
 FACTORS = ("disk_diameter", "disk_angle", "convergence_angle")
 
@@ -177,34 +181,44 @@ class Design:
         self._check_relations()
 
     def _check_relations(self) -> None:
-        """Relations without which the parts cannot be built at all."""
+        """Relations without which the parts cannot be built at all.
+
+        Where a relation leaves a wall or a web of material between two features (the hub's
+        wall round the bore, the ring of flat outer face between the hub and the bevel, the
+        flange between its bolt holes and its edges), that wall must be at least
+        :data:`MIN_WALL_MM` thick: a thinner one makes faces of slivers that the kernel and
+        the mesher cannot treat reliably (docs/frame.md, "The parts").
+        """
         R = self.disk_diameter / 2
         s = self.sources.get
+        w = MIN_WALL_MM
         fmt = lambda v: format_quantity(v, "length")  # noqa: E731
         if self.disk_edge_thickness > self.disk_thickness:
             raise ParameterError("disk_edge_thickness", fmt(self.disk_edge_thickness),
                                  f"must not exceed disk_thickness ({fmt(self.disk_thickness)})",
                                  s("disk_edge_thickness"))
-        if self.hub_diameter / 2 >= R - self.disk_bevel_width:
+        if self.hub_diameter / 2 > R - self.disk_bevel_width - w:
             raise ParameterError("hub_diameter", fmt(self.hub_diameter),
-                                 f"must be below the flat outer face, under "
-                                 f"{fmt(2 * (R - self.disk_bevel_width))}", s("hub_diameter"))
-        if self.bore_diameter >= self.hub_diameter:
+                                 f"must leave {fmt(w)} of flat outer face inside the bevel: at most "
+                                 f"{fmt(2 * (R - self.disk_bevel_width - w))}", s("hub_diameter"))
+        if self.bore_diameter > self.hub_diameter - 2 * w:
             raise ParameterError("bore_diameter", fmt(self.bore_diameter),
-                                 f"must be below hub_diameter ({fmt(self.hub_diameter)})", s("bore_diameter"))
+                                 f"must leave a hub wall of {fmt(w)}: at most {fmt(self.hub_diameter - 2 * w)} "
+                                 f"(hub_diameter {fmt(self.hub_diameter)})", s("bore_diameter"))
         if self.axle_diameter >= self.bore_diameter:
             raise ParameterError("axle_diameter", fmt(self.axle_diameter),
                                  f"must be below bore_diameter ({fmt(self.bore_diameter)})", s("axle_diameter"))
         if self.depth >= R:
             raise ParameterError("depth", fmt(self.depth),
                                  f"must be below the disk radius ({fmt(R)})", s("depth"))
-        if self.bolt_hole_diameter >= min(self.bolt_spacing_x, self.bolt_spacing_y):
+        if self.bolt_hole_diameter > min(self.bolt_spacing_x, self.bolt_spacing_y) - w:
             raise ParameterError("bolt_hole_diameter", fmt(self.bolt_hole_diameter),
-                                 "must be below both bolt spacings", s("bolt_hole_diameter"))
-        if self.bolt_spacing_y + self.bolt_hole_diameter >= self.flange_width:
+                                 f"must leave {fmt(w)} between the holes: at most "
+                                 f"{fmt(min(self.bolt_spacing_x, self.bolt_spacing_y) - w)}", s("bolt_hole_diameter"))
+        if self.bolt_spacing_y + self.bolt_hole_diameter > self.flange_width - 2 * w:
             raise ParameterError("bolt_spacing_y", fmt(self.bolt_spacing_y),
-                                 f"holes must lie inside the flange: below "
-                                 f"{fmt(self.flange_width - self.bolt_hole_diameter)}", s("bolt_spacing_y"))
+                                 f"holes must lie inside the flange, {fmt(w)} from its edges: at most "
+                                 f"{fmt(self.flange_width - self.bolt_hole_diameter - 2 * w)}", s("bolt_spacing_y"))
 
     # --- convenience
     @property

@@ -50,11 +50,12 @@ class InputFileError(OpenerError, ValueError):
     (1-based line of the offending entry, or None when it has none).
     """
 
-    def __init__(self, path: str, reason: str, line: int | None = None):
+    def __init__(self, path: str, reason: str, line: int | None = None, where: str = ""):
         self.path = path
         self.reason = reason
         self.line = line
-        at = f":{line}" if line else ""
+        # where in the file, for files without lines of their own kind ("[factor]", "line 7, column 'Y1'")
+        at = f":{line}" if line and not where else where
         super().__init__(f"{path}{at}: {reason}")
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .design import Design
+from .design import MIN_WALL_MM, Design
 from .errors import ParameterError
 from .frame import OpenerFrame, opener_frame
 from .units import format_quantity
@@ -71,10 +71,10 @@ def opener_layout(design: Design, frame: OpenerFrame | None = None) -> Layout:
 
     # seed baffle: behind the bracket, from the flange down to its outlet
     outlet_z = -d.depth + d.seed_baffle_outlet_height
-    if outlet_z >= flange_bottom - 1.0:
+    if outlet_z >= flange_bottom - MIN_WALL_MM:
         raise ParameterError("seed_baffle_outlet_height", format_quantity(d.seed_baffle_outlet_height, "length"),
                              f"the outlet must lie below the flange: under "
-                             f"{format_quantity(flange_bottom - 1.0 + d.depth, 'length')} for this design",
+                             f"{format_quantity(flange_bottom - MIN_WALL_MM + d.depth, 'length')} for this design",
                              d.sources.get("seed_baffle_outlet_height"))
     seed = ((rear_x, outlet_z), (rear_x, flange_bottom),
             (rear_x - d.seed_baffle_top_length, flange_bottom),
@@ -84,10 +84,10 @@ def opener_layout(design: Design, frame: OpenerFrame | None = None) -> Layout:
     fx = disk_front_x(f)
     soil_x1 = fx + d.soil_baffle_clearance + d.soil_baffle_width
     soil_box = (front_x_bracket, soil_x1, float(f.m[2]) + d.soil_baffle_lift, flange_bottom)
-    if soil_box[2] >= flange_bottom - 1.0:
+    if soil_box[2] >= flange_bottom - MIN_WALL_MM:
         raise ParameterError("soil_baffle_lift", format_quantity(d.soil_baffle_lift, "length"),
                              f"the soil baffle's lower edge must lie below the flange: under "
-                             f"{format_quantity(flange_bottom - 1.0 - float(f.m[2]), 'length')} for this design",
+                             f"{format_quantity(flange_bottom - MIN_WALL_MM - float(f.m[2]), 'length')} for this design",
                              d.sources.get("soil_baffle_lift"))
 
     # flange: covers both baffles and the bracket, at least as long as the bolt pattern needs

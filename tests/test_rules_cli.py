@@ -73,29 +73,3 @@ def test_build_writes_the_verdicts_and_keeps_exit_0_when_rules_fail(tmp_path):
     assert [r["id"] for r in rules if r["status"] == "fail"] == ["seed_baffle.disk_clearance"]
     md = (out / "report.md").read_text()
     assert "## Design rules" in md and "seed_baffle.disk_clearance" in md and "fix:" in md
-
-
-def test_documented_examples_run_with_their_exit_codes(monkeypatch):
-    import re
-    import shlex
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    monkeypatch.chdir(root)  # the examples name rules/examples/strict.toml relative to the repository
-    from readme import readme_section
-
-    lines = re.findall(r"^(opener-cad .+?)\s+# exit (\d)$", readme_section("Design rules"), flags=re.M)
-    assert len(lines) >= 6
-    for command, code in lines:
-        res = runner.invoke(app, shlex.split(command)[1:])
-        assert res.exit_code == int(code), (command, res.output)
-
-
-def test_doc_lists_every_measure_and_every_default_rule():
-    from readme import readme_section
-
-    doc = readme_section("Design rules")
-    for key in MEASURE_BY_KEY:
-        assert f"`{key}`" in doc, key
-    for rule in load_deck().rules:
-        assert f"`{rule.id}`" in doc or rule.id.startswith("furrow."), rule.id

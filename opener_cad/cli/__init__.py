@@ -37,12 +37,32 @@ for _group in GROUPS:
 
 
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point.
+
+    Once the command is done and its output flushed, the process ends with ``os._exit``:
+    finalising the interpreter would tear down CadQuery's, OCCT's and VTK's libraries,
+    which takes most of a second (benchmarks/bench_build.py measures it) and does nothing
+    the command needs: every file is written and closed by then. A command that started
+    worker processes (``doe bbd``) ends the ordinary way, so that multiprocessing cleans
+    up after them.
+    """
+    import os
+
     try:
         app()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 1
+        if not isinstance(exc.code, (int, type(None))):
+            typer.echo(exc.code, err=True)
     except OpenerError as exc:  # pragma: no cover - commands already guard
         typer.echo(f"opener-cad: error: {exc}", err=True)
-        sys.exit(2)
+        code = 2
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if "concurrent.futures.process" in sys.modules:
+        sys.exit(code)
+    os._exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from ..design import PARAMETERS
 from .common import (FORMATS, CommandGroup, DesignOptions, FormatOption, ForceOption, OutFolderOption,
-                     RulesOption, UnitsOption, check_format, run_guarded)
+                     RulesOption, UnitsOption, build_into_folder, check_format, run_guarded)
 
 group = CommandGroup(None)
 
@@ -30,18 +29,11 @@ def build_command(
     """
 
     def run():
-        from ..pipeline import build_to_folder
-        from ..units import check_file_units
+        from ..rules import load_deck
 
-        check_file_units(units)
-        d, tol = design.design(), design.tolerances()
-        deck = True
-        if rules is not None:
-            from ..rules import load_deck
-
-            deck = load_deck(rules)
-        target = out if out is not None else Path("outputs") / d.name
-        return target, build_to_folder(d, target, force=force, tolerances=tol, units=units, rules=deck).report
+        target, outputs = build_into_folder(design, out, force, units,
+                                            rules=True if rules is None else load_deck(rules))
+        return target, outputs.report
 
     target, report = run_guarded(run)
     fr = report["furrow"]

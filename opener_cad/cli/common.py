@@ -88,6 +88,19 @@ def positive_length(text: Optional[str], parameter: str) -> Optional[float]:
     return value
 
 
+def build_into_folder(design: "DesignOptions", out: Optional[Path], force: bool, units: str, **options):
+    """``(folder, BuildOutputs)``: the design built into ``out`` (default ``outputs/<name>``) by
+    :func:`opener_cad.pipeline.build_to_folder` with ``options``; call it inside :func:`run_guarded`."""
+    from ..pipeline import build_to_folder
+    from ..units import check_file_units
+
+    check_file_units(units)
+    d = design.design()
+    tolerances = design.tolerances()
+    target = out if out is not None else Path("outputs") / d.name
+    return target, build_to_folder(d, target, force=force, tolerances=tolerances, units=units, **options)
+
+
 # ----------------------------------------------------------------------------
 # the design options
 

@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 import typer
 from typer.core import TyperGroup
 
-from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, UnitsOption, positive_length,
-                     run_guarded)
+from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, UnitsOption, build_into_folder,
+                     positive_length, run_guarded)
 
 try:  # typer >= 0.2x vendors click as typer._click
     from typer import _click as click
@@ -60,16 +60,9 @@ def export_command(
     """Build with a mesh budget: the build folder plus per-part STEP on request; prints the mesh figures."""
 
     def run():
-        from ..pipeline import build_to_folder
-        from ..units import check_file_units
-
-        check_file_units(units)
-        d, tol = design.design(), design.tolerances()
         edge = positive_length(max_edge, "max_edge")
-        target = out if out is not None else Path("outputs") / d.name
-        outputs = build_to_folder(d, target, force=force, tolerances=tol, units=units, max_edge=edge,
-                                  step_parts=step_parts)
-        return target, tol, edge, outputs.result.quality
+        target, outputs = build_into_folder(design, out, force, units, max_edge=edge, step_parts=step_parts)
+        return target, outputs.result.tolerances, edge, outputs.result.quality
 
     target, tol, edge, quality = run_guarded(run)
     budget = f"deflection {tol.mesh_deflection:g} mm, max edge {'none' if edge is None else f'{edge:g} mm'}"

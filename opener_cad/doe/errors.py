@@ -2,21 +2,18 @@
 
 from __future__ import annotations
 
-from ..errors import OpenerError, OutputExistsError
+from ..errors import InputFileError, OpenerError, OutputExistsError
 
 
-class LevelsFileError(OpenerError, ValueError):
-    """A levels file cannot be read or holds a factor or level that is not allowed."""
+class LevelsFileError(InputFileError):
+    """A levels file cannot be read or holds a factor or level that is not allowed (``factor``: which)."""
 
     def __init__(self, path: str, reason: str, factor: str | None = None):
-        self.path = path
-        self.reason = reason
         self.factor = factor
-        where = f" [{factor}]" if factor else ""
-        super().__init__(f"{path}{where}: {reason}")
+        super().__init__(path, reason, where=f" [{factor}]" if factor else "")
 
 
-class ResultsFileError(OpenerError, ValueError):
+class ResultsFileError(InputFileError):
     """A results CSV cannot be used: the file, and where known its line, run and column.
 
     ``line`` is the line of the file (the header is line 1), ``run`` the value of the
@@ -25,9 +22,6 @@ class ResultsFileError(OpenerError, ValueError):
 
     def __init__(self, path: str, reason: str, *, line: int | None = None, column: str | None = None,
                  value: object = None, run: str | None = None):
-        self.path = path
-        self.reason = reason
-        self.line = line
         self.column = column
         self.value = value
         self.run = run
@@ -36,8 +30,7 @@ class ResultsFileError(OpenerError, ValueError):
             where.append(f"line {line}" + (f" (run {run})" if run not in (None, "") else ""))
         if column is not None:
             where.append(f"column {column!r}")
-        at = (": " + ", ".join(where)) if where else ""
-        super().__init__(f"{path}{at}: {reason}")
+        super().__init__(path, reason, line, where=(": " + ", ".join(where)) if where else "")
 
 
 class DoeError(OpenerError, ValueError):

@@ -48,8 +48,11 @@ from .quality import triangle_angles
 #: corner; :data:`MAX_ROUNDS` caps the work otherwise.
 TARGET_ANGLE_DEG = 15.0
 #: A cylinder or cone keeps OCCT's triangles (cut at the split points) while their
-#: smallest angle is at least this (deg); otherwise it is refined like a flat face ...
-CURVED_KEEP_DEG = 2.0
+#: smallest angle is at least this (deg, twice the 0.5 deg at which LIGGGHTS warns);
+#: otherwise it is refined like a flat face ... (Refining a narrow strip, a 0.2 mm land at
+#: a disk's rim, to the flat faces' 15 deg takes tens of thousands of triangles and a
+#: minute: its OCCT strip of 1.8 deg is kept instead.)
+CURVED_KEEP_DEG = 1.0
 #: ... in a plane where lengths along the generators count 1/CURVED_STRETCH, so the
 #: triangles come out CURVED_STRETCH times longer along the generator than across
 #: (the chord error only limits the width across), to the same angle bound in that plane.
@@ -471,8 +474,7 @@ class _FaceRemesher:
         if len(interior):  # a later boundary split may have put a point inside a diametral circle
             a, b = bp[segs[:, 0]], bp[segs[:, 1]]
             mid, half = 0.5 * (a + b), 0.5 * np.linalg.norm(b - a, axis=1)
-            dist = np.linalg.norm(interior[:, None, :] - mid[None, :, :], axis=2)
-            interior = interior[~(dist < half[None, :] * (1 + 1e-9)).any(axis=1)]
+            interior = interior[~_in_diametral_circles(interior, mid, half * (1 + 1e-9))]
         _, pts, simp = self._delaunay(bp, loops_idx, interior)
         q = pts[simp]
         cross = ((q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1])
@@ -486,20 +488,41 @@ class _FaceRemesher:
         return np.concatenate([gid, np.array(new, dtype=np.int64)])[simp], True
 
 
+def _in_diametral_circles(points: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Which ``points`` (n, 2) lie strictly inside at least one circle (``centres`` (m, 2), ``radii`` (m,)).
+
+    The pairs to test come from a k-d tree (a dense n x m table of a large face would take gigabytes).
+    """
+    from scipy.spatial import cKDTree
+
+    near = cKDTree(points).query_ball_point(centres, radii * (1 + 1e-12) + 1e-300)
+    seg = np.repeat(np.arange(len(centres)), [len(n) for n in near])
+    pt = np.fromiter((i for n in near for i in n), dtype=np.int64, count=len(seg))
+    inside = np.linalg.norm(points[pt] - centres[seg], axis=1) < radii[seg]
+    out = np.zeros(len(points), dtype=bool)
+    out[pt[inside]] = True
+    return out
+
+
 def _spread_out(cand: np.ndarray, crad: np.ndarray, pts: np.ndarray) -> np.ndarray:
     """The candidate points (in order) kept for insertion: none nearer than a quarter of its circumradius
-    ``crad`` to a point of ``pts``, none nearer than half its circumradius to a candidate kept before it."""
+    ``crad`` to a point of ``pts``, none nearer than half its circumradius to a candidate kept before it.
+
+    Greedy in order; each candidate tests only the earlier ones a k-d tree finds within its
+    radius (the work grows with the candidates, not with their square).
+    """
     from scipy.spatial import cKDTree
 
     dmin, _ = cKDTree(pts).query(cand)
     ok = dmin >= 0.25 * crad
     cand, crad = cand[ok], crad[ok]
+    if len(cand) == 0:
+        return cand
+    near = cKDTree(cand).query_ball_point(cand, 0.5 * crad * (1 + 1e-12) + 1e-300)
     kept = np.zeros(len(cand), dtype=bool)
-    for s in range(0, len(cand), 256):  # rows in blocks: the distance matrix stays small
-        e = min(s + 256, len(cand))
-        near = np.linalg.norm(cand[s:e, None, :] - cand[None, :e, :], axis=2) < 0.5 * crad[s:e, None]
-        for i in range(s, e):  # greedy in order: each test sees the choices before it
-            kept[i] = not (near[i - s, :i] & kept[:i]).any()
+    for i, neighbours in enumerate(near):
+        earlier = [j for j in neighbours if j < i and kept[j]]
+        kept[i] = not earlier or not (np.linalg.norm(cand[earlier] - cand[i], axis=1) < 0.5 * crad[i]).any()
     return cand[kept]
 
 

@@ -1,0 +1,161 @@
+"""The documentation runs as written and cites only files that exist.
+
+Every ``opener-cad`` command of the README and of every page of docs/ runs in a temporary folder,
+in document order, with the exit code the page states (tests/docs.py says how a page shows a
+command); the figures a page quotes are the program's; and every repository path that the
+README, the docs, the code or the rule decks cite exists.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+from docs import PAGES, README, ROOT, code_lines, commands, page_text, section
+from typer.testing import CliRunner
+
+from opener_cad.cli import app
+
+#: How a documented command is run here where running it as written would cost minutes: `doe bbd`
+#: builds its 17 runs (tests/test_doe_bbd.py builds them); here it writes the run table only.
+ADAPT = {("doe", "bbd"): ("--table-only",)}
+
+
+def _repository_path(arg: str) -> str:
+    """Paths into the repository (rules/..., opener_cad/...) are read from it, whatever the folder."""
+    return str(ROOT / arg) if arg.startswith(("rules/", "opener_cad/")) and (ROOT / arg).exists() else arg
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_every_documented_command_runs_with_its_exit_code(page, tmp_path, monkeypatch):
+    from opener_cad.design import Design
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "design.toml").write_text(Design().to_toml())
+    runner, done = CliRunner(), set()
+    for command in commands(page_text(page)):
+        if command.line in done:
+            continue  # the same command shown twice runs once
+        done.add(command.line)
+        args = [_repository_path(a) for a in command.args] + list(ADAPT.get(command.args[:2], ()))
+        result = runner.invoke(app, args)
+        assert result.exit_code == command.exit_code, (page.name, command.line, result.output)
+        if command.redirect:
+            (tmp_path / command.redirect).write_text(result.stdout)
+
+
+def test_the_pages_show_commands():
+    """The harness finds the commands (a page whose commands it missed would pass unseen)."""
+    counts = {p.name: len(commands(page_text(p))) for p in PAGES}
+    assert counts["README.md"] >= 8 and counts["rules.md"] >= 8 and counts["dem.md"] >= 4
+    assert [c.args[1] for c in commands(page_text(ROOT / "docs" / "study.md"))] == ["bbd", "fit", "optimize", "plot"]
+    assert commands("```sh\nopener-cad check -D 410   # exit 1\n```")[0].exit_code == 1
+
+
+def test_quick_start_writes_what_it_says(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    for command in commands(section(README, "Quick start")):
+        result = runner.invoke(app, list(command.args))
+        assert result.exit_code == command.exit_code, (command.line, result.output)
+        if command.redirect:
+            (tmp_path / command.redirect).write_text(result.stdout)
+    assert (tmp_path / "outputs" / "default" / "report.json").is_file()
+    wide = json.loads((tmp_path / "outputs" / "wide" / "report.json").read_text())
+    assert wide["params"]["disk_diameter"]["value"] == 381.0
+    mine = json.loads((tmp_path / "outputs" / "mydesign" / "report.json").read_text())
+    assert mine["params"]["convergence_angle"]["value"] == 62.0 and mine["units"]["stl"] == "m"
+
+
+def test_the_readme_design_file_loads(tmp_path):
+    from opener_cad.design import load_design_file
+
+    text = re.search(r"```toml\n(.*?)```", section(README, "Quick start"), flags=re.S).group(1)
+    path = tmp_path / "example.toml"
+    path.write_text(text)
+    d = load_design_file(str(path))
+    assert d.name == "wide-blade"
+    assert d.disk_diameter == 381.0 and d.disk_angle == 14.0 and d.seed_baffle_thickness == 18.0
+
+
+def test_the_readme_stays_short():
+    assert len(README.read_bytes()) < 12 * 1024
+
+
+def test_the_rules_page_lists_every_measure_and_every_default_rule():
+    from opener_cad.rules import load_deck
+    from opener_cad.rules.catalogue import MEASURE_BY_KEY
+
+    doc = page_text(ROOT / "docs" / "rules.md")
+    for key in MEASURE_BY_KEY:
+        assert f"`{key}`" in doc, key
+    for rule in load_deck().rules:
+        assert f"`{rule.id}`" in doc or rule.id.startswith("furrow."), rule.id
+
+
+def test_the_study_page_quotes_the_programs_optimum():
+    """The region and chosen point quoted on docs/study.md are what optimize prints."""
+    from opener_cad.doe.results import table3_path
+
+    out = CliRunner().invoke(app, ["doe", "optimize", str(table3_path()), "--goal", "Y1=min",
+                                   "--goal", "Y2=max", "--format", "json"]).output
+    data = json.loads(out)
+    text = " ".join(page_text(ROOT / "docs" / "study.md").split())
+    b = data["region"]["bounds"]
+    quoted = (f"D {b['disk_diameter']['low']:.1f}-{b['disk_diameter']['high']:.1f} mm, "
+              f"φ {b['disk_angle']['low']:.2f}-{b['disk_angle']['high']:.2f}°, "
+              f"β {b['convergence_angle']['low']:.2f}-{b['convergence_angle']['high']:.2f}°")
+    assert quoted in text
+    c = data["chosen"]
+    chosen = (f"D {c['factors']['disk_diameter']['value']:.1f} mm, φ {c['factors']['disk_angle']['value']:.2f}°, "
+              f"β {c['factors']['convergence_angle']['value']:.2f}°, {c['predictions']['Y1_resistance_N']:.2f} N, "
+              f"{c['predictions']['Y2_stability_pct']:.2f} %")
+    assert chosen in text
+
+
+def test_the_study_page_levels_file_loads(tmp_path):
+    from opener_cad.doe.levels import TABLE2, load_levels
+
+    block = re.search(r"```toml\n(.*?)```", page_text(ROOT / "docs" / "study.md"), flags=re.S).group(1)
+    p = tmp_path / "levels.toml"
+    p.write_text("\n".join(line.strip() for line in block.splitlines()) + "\n")
+    lv = load_levels(p)
+    assert [f.levels for f in lv.factors] == [f.levels for f in TABLE2.factors]
+    assert lv.base.depth == 40
+
+
+# ----------------------------------------------------------------------------
+# every cited path exists
+
+#: A path into the repository: it starts with one of its top-level folders.
+_CITED = re.compile(r"(?<![\w./<>-])((?:docs|opener_cad|rules|tests|benchmarks|\.ci)/(?:[\w./-]*[\w/])?)")
+CITING = ([README] + PAGES[1:] + sorted((ROOT / "opener_cad").rglob("*.py")) + sorted((ROOT / "rules").rglob("*.toml"))
+          + sorted((ROOT / "benchmarks").glob("*.py")) + [ROOT / "Makefile", ROOT / "pyproject.toml"])
+
+
+def cited_paths(text: str) -> set[str]:
+    return {m.group(1).rstrip(".") for m in _CITED.finditer(text)}
+
+
+def test_the_citation_reader_sees_citations():
+    assert cited_paths("see `docs/frame.md`, opener_cad/mesh/quality.py and rules/.") == {
+        "docs/frame.md", "opener_cad/mesh/quality.py", "rules/"}
+    assert cited_paths("outputs/default/manifest.json and a/docs/x.md") == set()
+
+
+@pytest.mark.parametrize("path", CITING, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_cited_path_exists(path):
+    missing = sorted(p for p in cited_paths(path.read_text(encoding="utf-8")) if not (ROOT / p).exists())
+    assert not missing, f"{path.relative_to(ROOT)} cites {missing}"
+    assert "geometry.md" not in path.read_text(encoding="utf-8"), "cite docs/frame.md, the project's own page"
+
+
+def test_the_docs_pages_are_linked_from_the_readme():
+    readme = page_text(README)
+    for page in PAGES[1:]:
+        assert f"`docs/{page.name}`" in readme, page.name
+
+
+def test_code_blocks_are_found():
+    assert code_lines("    opener-cad x\n```sh\nopener-cad y\n```\nprose\n") == ["opener-cad x", "opener-cad y"]
