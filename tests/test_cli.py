@@ -174,3 +174,16 @@ def test_build_writes_the_verdicts_of_the_named_deck(tmp_path):
     assert "failed" in result.stdout and "seed_baffle.disk_clearance" in result.stdout
     bad = run("build", "--out", tmp_path / "p", "--rules", tmp_path / "missing.toml")
     assert bad.exit_code == 2 and not (tmp_path / "p").exists()
+
+
+def test_the_console_entry_point_flushes_its_output_and_keeps_the_exit_code(tmp_path):
+    """main() ends the process with os._exit (no teardown of the CAD kernel): all output is out first."""
+    done = subprocess.run([sys.executable, "-m", "opener_cad.cli", "check", "--no-fixes", "--format", "json",
+                           "--disk-angle", "9 deg"], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 1, done.stderr
+    verdicts = json.loads(done.stdout)
+    assert verdicts["summary"]["error_failures"] >= 1
+    bad = subprocess.run([sys.executable, "-m", "opener_cad.cli", "build", "-D", "1"], capture_output=True,
+                         text=True, cwd=tmp_path)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "disk_diameter" in bad.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -110,3 +110,12 @@ def test_bad_names_are_refused():
         Design(name="../escape")
     with pytest.raises(ParameterError):
         Design(name="")
+
+
+def test_the_design_has_a_field_for_every_parameter_with_its_default():
+    """Design's fields are written out (for readers and type checkers); they must match the table."""
+    import dataclasses
+
+    fields = {f.name: f.default for f in dataclasses.fields(Design) if f.name not in ("name", "sources")}
+    assert list(fields) == [p.key for p in PARAMETERS]
+    assert all(fields[p.key] == p.default for p in PARAMETERS)

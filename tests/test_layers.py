@@ -141,3 +141,50 @@ def _top(module: str) -> str:
 def test_the_build_and_its_layers_import_nothing_from_rules_dem_or_cli(module):
     forbidden = sorted(n for n in GRAPH[module] if _top(n) in ("rules", "dem", "cli", "report", "pipeline"))
     assert not forbidden, f"{module} imports {forbidden}"
+
+
+# ----------------------------------------------------------------------------
+# only the exporters write files, only the CLI prints
+
+_WRITING_METHODS = {"write_text", "write_bytes", "mkdir", "touch", "unlink", "rmdir", "savefig", "export"}
+_WRITING_MODULES = {"shutil", "tempfile"}
+
+
+def _effects(module: str) -> tuple[list[str], list[str]]:
+    """(file writes, prints) of a module: calls that write files and calls that print, with their lines."""
+    writes, prints = [], []
+    for node in ast.walk(ast.parse(MODULES[module].read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Call):
+            continue
+        f = node.func
+        if isinstance(f, ast.Name) and f.id == "print":
+            prints.append(f"print at line {node.lineno}")
+        if isinstance(f, ast.Name) and f.id == "open":
+            mode = node.args[1] if len(node.args) > 1 else next((k.value for k in node.keywords if k.arg == "mode"), None)
+            if isinstance(mode, ast.Constant) and set(str(mode.value)) & set("wax+"):
+                writes.append(f"open(..., {mode.value!r}) at line {node.lineno}")
+        if isinstance(f, ast.Attribute):
+            owner = f.value.id if isinstance(f.value, ast.Name) else ""
+            if f.attr in _WRITING_METHODS or owner in _WRITING_MODULES or (owner == "os" and f.attr in
+                                                                           ("replace", "rename", "remove")):
+                writes.append(f"{owner + '.' if owner else ''}{f.attr}() at line {node.lineno}")
+            if (owner, f.attr) in (("typer", "echo"), ("click", "echo"), ("sys", "stdout")):
+                prints.append(f"{owner}.{f.attr}() at line {node.lineno}")
+    return writes, prints
+
+
+def test_the_effect_reader_sees_writes_and_prints(tmp_path):
+    assert _effects("opener_cad.exporters.atomic")[0]
+    assert _effects("opener_cad.cli.build")[1]
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if _top(m) != "exporters"))
+def test_only_the_exporters_write_files(module):
+    writes, _ = _effects(module)
+    assert not writes, f"{module} writes files itself: {writes}"
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if _top(m) != "cli"))
+def test_only_the_cli_prints(module):
+    _, prints = _effects(module)
+    assert not prints, f"{module} prints: {prints}"
