@@ -1,5 +1,6 @@
 """The package metadata lists every subpackage and data folder, ships the rule decks, and builds without a warning."""
 
+import re
 import subprocess
 import sys
 import tomllib
@@ -30,7 +31,9 @@ def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(tmp_pat
                            str(tmp_path), str(ROOT)], capture_output=True, text=True)
     output = done.stdout + done.stderr
     assert done.returncode == 0, output
-    warnings = [line for line in output.splitlines() if "warn" in line.lower()]
+    # pip's own note about a package index of this machine's pip configuration is not the package's
+    warnings = [line for line in output.splitlines() if "warn" in line.lower()
+                and not re.search(r"WARNING: Location '.*' is ignored", line)]
     assert not warnings, "\n".join(warnings)
     (wheel,) = tmp_path.glob("opener_cad-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
@@ -39,3 +42,23 @@ def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(tmp_pat
     assert expected <= names, sorted(expected - names)
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "opener_cad").rglob("*.py")}
     assert modules <= names, sorted(modules - names)
+
+
+def test_an_installed_copy_finds_its_rule_decks_and_data(tmp_path):
+    """Installed from the wheel (no checkout beside it), the package reads the decks and Table 3 it ships."""
+    wheel_dir, target = tmp_path / "wheel", tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheel_dir), str(ROOT)],
+                   check=True, capture_output=True)
+    (wheel,) = wheel_dir.glob("opener_cad-*.whl")
+    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
+                   check=True, capture_output=True)
+    code = ("import opener_cad, sys; from opener_cad.rules import load_deck; from opener_cad.rules.deck import DECK_DIR;"
+            "from opener_cad.doe.results import table3_path;"
+            "print(opener_cad.__file__, DECK_DIR, len(load_deck().rules), len(load_deck(DECK_DIR / 'examples' / 'strict.toml').rules),"
+            " table3_path().is_file())")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path,
+                          env={"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin"})
+    assert done.returncode == 0, done.stderr
+    module, deck_dir, rules, strict, table3 = done.stdout.split()
+    assert module.startswith(str(target)) and deck_dir.startswith(str(target))
+    assert int(rules) >= 20 and int(strict) >= 20 and table3 == "True"

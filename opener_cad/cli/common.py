@@ -88,7 +88,7 @@ def positive_length(text: Optional[str], parameter: str) -> Optional[float]:
     return value
 
 
-def build_into_folder(design: "DesignOptions", out: Optional[Path], force: bool, units: str, **options):
+def build_into_folder(design: DesignOptions, out: Optional[Path], force: bool, units: str, **options):
     """``(folder, BuildOutputs)``: the design built into ``out`` (default ``outputs/<name>``) by
     :func:`opener_cad.pipeline.build_to_folder` with ``options``; call it inside :func:`run_guarded`."""
     from ..pipeline import build_to_folder

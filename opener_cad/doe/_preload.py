@@ -10,7 +10,7 @@ import pkgutil
 
 def _load_all() -> None:
     for name in ("numpy", "scipy.spatial", "scipy.optimize", "matplotlib", "matplotlib.figure",
-                 "matplotlib.path", "trimesh", "cadquery"):  # what a build imports (not the fit's scipy.stats)
+                 "trimesh", "cadquery"):  # what a build imports (not the fit's scipy.stats)
         try:
             importlib.import_module(name)
         except ImportError:  # pragma: no cover - a missing optional library is loaded (or not) later
@@ -21,8 +21,8 @@ def _load_all() -> None:
     import opener_cad
 
     for info in pkgutil.walk_packages(opener_cad.__path__, "opener_cad."):
-        if info.name.split(".")[-1].startswith(("cli", "_preload", "__main__")):
-            continue
+        if info.name.startswith("opener_cad.cli") or info.name.split(".")[-1] in ("_preload", "__main__"):
+            continue  # the workers build; they need no CLI
         try:
             importlib.import_module(info.name)
         except Exception:  # pragma: no cover - a worker imports it again and reports the error

@@ -148,7 +148,9 @@ class _Mesh:
                     tm = 0.5 * (tu + tw)
                     stack.append((m, w, tm, tw))
                     stack.append((u, m, tu, tm))
-            chain = self._chains[(a, b)] = (np.array(ids, dtype=np.int64), np.array(ts))
+            chain = (np.array(ids, dtype=np.int64), np.array(ts))
+            if _key(a, b) not in self._root:  # cached for whole edges only: a split drops their chains
+                self._chains[(a, b)] = chain
         return chain
 
 

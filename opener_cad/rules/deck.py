@@ -42,12 +42,11 @@ ID_PATTERN = re.compile(r"[a-z0-9][a-z0-9_.\-]{0,79}")
 
 def _deck_dir() -> Path:
     """rules/ at the top of a source checkout; in an installed copy, the package data opener_cad.decks."""
-    checkout = Path(__file__).resolve().parents[2] / "rules"
+    package = Path(__file__).resolve().parents[1]  # opener_cad/
+    checkout = package.parent / "rules"
     if (checkout / "default.toml").is_file():
         return checkout
-    from importlib.resources import files
-
-    return Path(str(files("opener_cad.decks")))
+    return package / "decks"  # where setuptools installs rules/ (pyproject.toml, [tool.setuptools.package-dir])
 
 
 #: The folder of the decks shipped with opener-cad (rules/ at the top of the repository).
