@@ -147,7 +147,7 @@ class DesignOptions:
 _DESIGN_FILE = inspect.Parameter(
     "design_file", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None,
     annotation=Annotated[Optional[Path], typer.Argument(
-        metavar="[DESIGN.toml]", show_default=False,
+        metavar="DESIGN.toml", show_default=False,
         help="TOML design file (key = \"value unit\"; 'opener-cad params --format toml' writes one); "
              "options override it [default: the paper's optimum]")])
 _NAME = inspect.Parameter(
