@@ -27,6 +27,27 @@ def _repository_path(arg: str) -> str:
     return str(ROOT / arg) if arg.startswith(("rules/", "opener_cad/")) and (ROOT / arg).exists() else arg
 
 
+def _readme_wrote_what_it_says(folder):
+    assert (folder / "outputs" / "default" / "report.json").is_file()
+    wide = json.loads((folder / "outputs" / "wide" / "report.json").read_text())
+    assert wide["params"]["disk_diameter"]["value"] == 381.0
+    mine = json.loads((folder / "outputs" / "mydesign" / "report.json").read_text())
+    assert mine["params"]["convergence_angle"]["value"] == 62.0 and mine["units"]["stl"] == "m"
+
+
+def _dem_page_wrote_what_it_says(folder):
+    deck = folder / "outputs" / "default" / "liggghts"
+    assert (deck / "in.opener").is_file() and (deck / "README.md").is_file()
+    assert (folder / "outputs" / "d360" / "disk_left.step").is_file()
+    manifest = json.loads((folder / "outputs" / "d360" / "manifest.json").read_text())
+    assert manifest["parts"][0]["motion"]["rolling_radius_mm"] == 180.0  # -D 360 reached the design
+    assert (folder / "outputs" / "fine" / "disk_left.step").is_file()
+
+
+#: What a page's commands must have written, checked after they ran.
+WROTE = {"README.md": _readme_wrote_what_it_says, "dem.md": _dem_page_wrote_what_it_says}
+
+
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
 def test_every_documented_command_runs_with_its_exit_code(page, tmp_path, monkeypatch):
     from opener_cad.design import Design
@@ -43,6 +64,8 @@ def test_every_documented_command_runs_with_its_exit_code(page, tmp_path, monkey
         assert result.exit_code == command.exit_code, (page.name, command.line, result.output)
         if command.redirect:
             (tmp_path / command.redirect).write_text(result.stdout)
+    if page.name in WROTE:
+        WROTE[page.name](tmp_path)
 
 
 def test_the_pages_show_commands():
@@ -51,21 +74,6 @@ def test_the_pages_show_commands():
     assert counts["README.md"] >= 8 and counts["rules.md"] >= 8 and counts["dem.md"] >= 4
     assert [c.args[1] for c in commands(page_text(ROOT / "docs" / "study.md"))] == ["bbd", "fit", "optimize", "plot"]
     assert commands("```sh\nopener-cad check -D 410   # exit 1\n```")[0].exit_code == 1
-
-
-def test_quick_start_writes_what_it_says(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    runner = CliRunner()
-    for command in commands(section(README, "Quick start")):
-        result = runner.invoke(app, list(command.args))
-        assert result.exit_code == command.exit_code, (command.line, result.output)
-        if command.redirect:
-            (tmp_path / command.redirect).write_text(result.stdout)
-    assert (tmp_path / "outputs" / "default" / "report.json").is_file()
-    wide = json.loads((tmp_path / "outputs" / "wide" / "report.json").read_text())
-    assert wide["params"]["disk_diameter"]["value"] == 381.0
-    mine = json.loads((tmp_path / "outputs" / "mydesign" / "report.json").read_text())
-    assert mine["params"]["convergence_angle"]["value"] == 62.0 and mine["units"]["stl"] == "m"
 
 
 def test_the_readme_design_file_loads(tmp_path):
