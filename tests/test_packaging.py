@@ -1,11 +1,14 @@
 """The package metadata lists every subpackage and data folder, ships the rule decks, and builds without a warning."""
 
 import re
+import shutil
 import subprocess
 import sys
 import tomllib
 import zipfile
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
@@ -25,17 +28,29 @@ def test_every_subpackage_and_data_folder_is_listed_in_pyproject():
     assert (ROOT / "rules" / "default.toml").is_file()
 
 
-def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(tmp_path):
-    """What `pip install .` does first: build the wheel (setuptools in pip's isolated build env)."""
-    done = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-w",
-                           str(tmp_path), str(ROOT)], capture_output=True, text=True)
-    output = done.stdout + done.stderr
-    assert done.returncode == 0, output
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """(wheel, pip's output): the wheel built the way `pip install .` builds it, from a copy of the sources
+    (setuptools writes build/ and *.egg-info beside the sources it builds; not into the checkout)."""
+    src = tmp_path_factory.mktemp("src")
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(ROOT / name, src / name)
+    for name in ("opener_cad", "rules"):
+        shutil.copytree(ROOT / name, src / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    out = tmp_path_factory.mktemp("wheel")
+    done = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-w", str(out), str(src)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    (wheel,) = out.glob("opener_cad-*.whl")
+    return wheel, done.stdout + done.stderr
+
+
+def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(built):
+    wheel, output = built
     # pip's own note about a package index of this machine's pip configuration is not the package's
     warnings = [line for line in output.splitlines() if "warn" in line.lower()
                 and not re.search(r"WARNING: Location '.*' is ignored", line)]
     assert not warnings, "\n".join(warnings)
-    (wheel,) = tmp_path.glob("opener_cad-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     expected = {"opener_cad/decks/default.toml", "opener_cad/decks/examples/strict.toml",
                 "opener_cad/data/bbd_table3.csv", "opener_cad/cli/__main__.py", "opener_cad/mesh/remesh.py"}
@@ -44,12 +59,10 @@ def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(tmp_pat
     assert modules <= names, sorted(modules - names)
 
 
-def test_an_installed_copy_finds_its_rule_decks_and_data(tmp_path):
+def test_an_installed_copy_finds_its_rule_decks_and_data(built, tmp_path):
     """Installed from the wheel (no checkout beside it), the package reads the decks and Table 3 it ships."""
-    wheel_dir, target = tmp_path / "wheel", tmp_path / "site"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheel_dir), str(ROOT)],
-                   check=True, capture_output=True)
-    (wheel,) = wheel_dir.glob("opener_cad-*.whl")
+    wheel, _ = built
+    target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
                    check=True, capture_output=True)
     code = ("import opener_cad, sys; from opener_cad.rules import load_deck; from opener_cad.rules.deck import DECK_DIR;"
