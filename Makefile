@@ -19,7 +19,11 @@ demo: $(STAMP)
 	$(BIN)/opener-cad build --force
 	@echo "The default design is in outputs/default/"
 
+# off-screen rendering of the review (VTK through EGL on Mesa's software renderer): docs/review.md
+RENDER_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri
+
 test: $(STAMP)
+	sh tools/debian-packages.sh $(RENDER_PACKAGES)
 	$(BIN)/python -m pytest -n 2 -q
 
 bench: $(STAMP)

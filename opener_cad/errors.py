@@ -85,5 +85,20 @@ class RuleDeckError(InputFileError):
 
 
 class BuildFolderError(InputFileError):
-    """A folder given as a build output (``dem check``, ``dem liggghts``) is not one: no folder, no
-    ``manifest.json``, a manifest that is not opener-cad's, or a part file it lists is missing."""
+    """A folder given as a build output (``dem check``, ``dem liggghts``, ``review``) is not one: no
+    folder, no ``manifest.json``, a manifest that is not opener-cad's, or a file it needs is missing;
+    or a folder given to ``doe report`` holds no study."""
+
+
+class RenderError(OpenerError, RuntimeError):
+    """The off-screen renderer cannot start on this machine (no EGL) or failed.
+
+    Attributes: ``reason`` (what failed), ``packages`` (the Debian packages that provide what is missing).
+    """
+
+    def __init__(self, reason: str, packages: Iterable[str] = ()):
+        self.reason = reason
+        self.packages = tuple(packages)
+        need = f"; VTK renders through EGL, which on Debian needs the packages {' '.join(self.packages)}" \
+            if self.packages else ""
+        super().__init__(f"cannot render off-screen: {reason}{need} (see docs/review.md)")

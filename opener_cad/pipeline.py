@@ -6,11 +6,13 @@ The one place where the layers meet, in this order::
       -> rules (measures, verdicts, fixes)                  opener_cad.rules
       -> manifest (what a DEM engine needs)                 opener_cad.dem.manifest
       -> report (report.json, report.md)                    opener_cad.report
+      -> review (renders, drawing, pages), when asked       opener_cad.review
       -> exporters (every file, in one staged folder)       opener_cad.exporters
 
 :func:`build_outputs` does the first four in memory, :func:`write_outputs` hands the
 result to the exporters, :func:`build_to_folder` does both (refusing an unwritable
-target before the expensive work). Nothing here prints; the CLI does.
+target before the expensive work); :func:`review_build_folder` adds ``review/`` to a build
+folder written before. Nothing here prints; the CLI does.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ FURROW_PNG = "furrow.png"
 REPORT_JSON = "report.json"
 REPORT_MD = "report.md"
 DESIGN_FILE = "design.toml"
+REVIEW_DIR = "review"
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,7 @@ class BuildOutputs:
     files: dict[str, dict[str, str]]  # part -> {format: file name}
     manifest: dict  # manifest.json
     report: dict  # report.json
+    review: dict[str, bytes] | None = None  # the files of review/, when asked for (they hold furrow.png)
 
     @property
     def design(self) -> Design:
@@ -49,12 +53,13 @@ class BuildOutputs:
 
 def build_outputs(design: Design, tolerances: Tolerances = DEFAULT_TOLERANCES, units: str = "mm",
                   rules: bool | Deck = True, max_edge: float | None = None,
-                  step_parts: bool = False) -> BuildOutputs:
+                  step_parts: bool = False, review: bool = False) -> BuildOutputs:
     """Build ``design``, check it, and assemble its manifest and report (no files).
 
     ``rules``: True checks the default deck, a :class:`~opener_cad.rules.Deck` checks that
     deck, False checks none. The checker measures the parts and meshes built here (nothing
-    is built twice). ``step_parts`` lists a STEP file per part in the manifest.
+    is built twice). ``step_parts`` lists a STEP file per part in the manifest. ``review``
+    makes the files of ``review/`` too (:func:`opener_cad.review.make_review`).
     """
     from .dem.manifest import build_manifest, part_files
     from .report import build_report
@@ -68,21 +73,32 @@ def build_outputs(design: Design, tolerances: Tolerances = DEFAULT_TOLERANCES, u
     files = part_files(list(result.parts), step_parts)
     report_files = {"assembly_step": ASSEMBLY_FILE, "furrow_png": FURROW_PNG, "report_json": REPORT_JSON,
                     "report_md": REPORT_MD, "parts_stl": {n: f["stl"] for n, f in files.items()}}
-    return BuildOutputs(result, checks, files, build_manifest(result, files),
-                        build_report(result, checks, report_files))
+    report = build_report(result, checks, report_files)
+    review_files = None
+    if review:
+        from .review import make_review, source_from_build
+
+        review_files = make_review(source_from_build(result, report, furrow_png(result))).files
+    return BuildOutputs(result, checks, files, build_manifest(result, files), report, review_files)
+
+
+def furrow_png(result: BuildResult) -> bytes:
+    """furrow.png of a build: the furrow plot (:func:`opener_cad.plots.furrow_figure`) as PNG."""
+    from .exporters.png import png_bytes
+    from .plots import furrow_figure
+
+    return png_bytes(furrow_figure(result.furrow, result.design))
 
 
 def write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool = False) -> Path:
-    """Write every file of ``outputs`` into ``out_dir``; report.json last, and nothing appears at
-    ``out_dir`` unless everything was written."""
+    """Write every file of ``outputs`` into ``out_dir`` (and ``review/`` when it was made); report.json
+    last, and nothing appears at ``out_dir`` unless everything was written."""
     from .dem.manifest import MANIFEST_FILE
-    from .exporters.atomic import staged_folder, write_text_atomic
+    from .exporters.atomic import staged_folder, write_bytes_atomic, write_into_folder, write_text_atomic
     from .exporters.obj import write_obj
-    from .exporters.png import write_png
     from .exporters.step import write_assembly_step, write_part_step
     from .exporters.stl import write_stl
     from .parts import PART_COLOURS
-    from .plots import furrow_figure
     from .report import report_markdown
 
     result, units = outputs.result, outputs.result.units
@@ -95,7 +111,10 @@ def write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool = False) -> 
                 write_part_step(stage / files["step"], solid)
         write_text_atomic(stage / MANIFEST_FILE, json.dumps(outputs.manifest, indent=2) + "\n")
         write_assembly_step(stage / ASSEMBLY_FILE, dict(result.parts.items()), PART_COLOURS, name=result.design.name)
-        write_png(stage / FURROW_PNG, furrow_figure(result.furrow, result.design))
+        # the review holds the build's furrow plot: rendered once for both
+        write_bytes_atomic(stage / FURROW_PNG, outputs.review[FURROW_PNG] if outputs.review else furrow_png(result))
+        if outputs.review is not None:
+            write_into_folder(stage / REVIEW_DIR, outputs.review)
         write_text_atomic(stage / DESIGN_FILE, result.design.to_toml())
         write_text_atomic(stage / REPORT_MD, report_markdown(outputs.report))
         write_text_atomic(stage / REPORT_JSON, json.dumps(outputs.report, indent=2) + "\n")
@@ -104,16 +123,34 @@ def write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool = False) -> 
 
 def build_to_folder(design: Design, out_dir: Path, *, force: bool = False, tolerances: Tolerances | None = None,
                     units: str = "mm", rules: bool | Deck = True, max_edge: float | None = None,
-                    step_parts: bool = False) -> BuildOutputs:
-    """Build ``design`` into ``out_dir`` (see :func:`build_outputs` for the options)."""
+                    step_parts: bool = False, review: bool = False) -> BuildOutputs:
+    """Build ``design`` into ``out_dir`` (see :func:`build_outputs` for the options).
+
+    With ``review``, the review is made before anything is written, so a review that fails
+    (no EGL on the machine) leaves no build folder either."""
     from .exporters.atomic import check_writable_target
     from .units import check_file_units
 
     check_file_units(units)
     check_writable_target(Path(out_dir), force)  # fail before the expensive build
-    outputs = build_outputs(design, tolerances or DEFAULT_TOLERANCES, units, rules, max_edge, step_parts)
+    outputs = build_outputs(design, tolerances or DEFAULT_TOLERANCES, units, rules, max_edge, step_parts, review)
     write_outputs(outputs, Path(out_dir), force=force)
     return outputs
+
+
+def review_build_folder(folder: Path, force: bool = False) -> tuple[Path, dict[str, bytes]]:
+    """Write ``folder/review/`` from what a build wrote into ``folder`` (nothing is built again);
+    returns (the review folder, its files). Everything is made in memory first: a failure leaves
+    no files, and an existing ``review/`` is replaced only when ``force``."""
+    from .exporters.atomic import check_writable_target, write_folder
+    from .review import make_review, source_from_folder
+
+    source = source_from_folder(Path(folder))  # refuse a folder that is no build first
+    target = Path(folder) / REVIEW_DIR
+    check_writable_target(target, force)
+    files = make_review(source).files
+    write_folder(target, files, force=force)
+    return target, files
 
 
 def write_liggghts_deck(build_dir: Path, out_dir: Path | None = None, options: DeckOptions = DeckOptions(),

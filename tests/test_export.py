@@ -137,10 +137,10 @@ def test_a_failed_write_leaves_nothing(tmp_path, default_design, monkeypatch):
 
     outputs = build_outputs(default_design)
 
-    def broken(path, figure):
+    def broken(figure, dpi=None):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(png, "write_png", broken)
+    monkeypatch.setattr(png, "png_bytes", broken)  # furrow.png, written after the meshes and STEP
     with pytest.raises(RuntimeError):
         write_outputs(outputs, tmp_path / "new")
     assert list(tmp_path.iterdir()) == []
@@ -148,7 +148,7 @@ def test_a_failed_write_leaves_nothing(tmp_path, default_design, monkeypatch):
     monkeypatch.undo()
     write_outputs(outputs, tmp_path / "old")
     before = sorted((p.name, p.read_bytes()) for p in (tmp_path / "old").iterdir())
-    monkeypatch.setattr(png, "write_png", broken)
+    monkeypatch.setattr(png, "png_bytes", broken)
     with pytest.raises(RuntimeError):
         write_outputs(outputs, tmp_path / "old", force=True)
     assert sorted((p.name, p.read_bytes()) for p in (tmp_path / "old").iterdir()) == before

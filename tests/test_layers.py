@@ -22,7 +22,7 @@ LAYERS = (
     ("kernel", ("opener_cad.parts", "opener_cad.mesh", "opener_cad.furrow", "opener_cad.plots",
                 "opener_cad.exporters")),
     ("build", ("opener_cad.build",)),
-    ("analysis", ("opener_cad.rules", "opener_cad.dem", "opener_cad.report")),
+    ("analysis", ("opener_cad.rules", "opener_cad.dem", "opener_cad.report", "opener_cad.review")),
     ("orchestration", ("opener_cad.pipeline",)),
     ("study", ("opener_cad.doe",)),
     ("cli", ("opener_cad.cli",)),

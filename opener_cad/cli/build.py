@@ -21,21 +21,23 @@ def build_command(
     force: ForceOption = False,
     units: UnitsOption = "mm",
     rules: RulesOption = None,
+    review: Annotated[bool, typer.Option("--review", help="also write review/ (see 'opener-cad review')")] = False,
 ) -> None:
     """Build the opener: STL and OBJ per part, the STEP assembly, manifest.json, furrow.png, report.json, report.md.
 
     The design-rule verdicts go into the report; failed rules do not change the exit code
-    (use 'opener-cad check' for that).
+    (use 'opener-cad check' for that). With --review, the folder holds review/ too.
     """
 
     def run():
         from ..rules import load_deck
 
-        target, outputs = build_into_folder(design, out, force, units,
+        target, outputs = build_into_folder(design, out, force, units, review=review,
                                             rules=True if rules is None else load_deck(rules))
-        return target, outputs.report
+        return target, outputs
 
-    target, report = run_guarded(run)
+    target, outputs = run_guarded(run)
+    report = outputs.report
     fr = report["furrow"]
     typer.echo(f"wrote {target}/: {len(report['parts'])} parts as STL ({units}) and OBJ, opener.step, "
                "manifest.json, report.json, report.md, furrow.png")
@@ -47,6 +49,10 @@ def build_command(
         failed = [r for r in verdicts if r["status"] == "fail"]
         typer.echo(f"rules: {len(verdicts)} checked, {len(failed)} failed"
                    + (": " + ", ".join(f"{r['id']} ({r['severity']})" for r in failed) if failed else ""))
+    if outputs.review is not None:
+        from .review import review_summary
+
+        typer.echo(review_summary(target / "review", outputs.review))
 
 
 def furrow_text(design, result, fmt: str) -> str:

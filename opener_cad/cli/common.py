@@ -144,12 +144,17 @@ class DesignOptions:
         return Tolerances(mesh_deflection=parse_quantity(self.tolerance, "length", "tolerance"))
 
 
-_DESIGN_FILE = inspect.Parameter(
-    "design_file", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None,
-    annotation=Annotated[Optional[Path], typer.Argument(
-        metavar="DESIGN.toml", show_default=False,
-        help="TOML design file (key = \"value unit\"; 'opener-cad params --format toml' writes one); "
-             "options override it [default: the paper's optimum]")])
+DESIGN_FILE_HELP = ("TOML design file (key = \"value unit\"; 'opener-cad params --format toml' writes one); "
+                    "options override it [default: the paper's optimum]")
+
+
+def _design_file(metavar: str = "DESIGN.toml", help_text: str = DESIGN_FILE_HELP) -> inspect.Parameter:
+    return inspect.Parameter(
+        "design_file", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None,
+        annotation=Annotated[Optional[Path], typer.Argument(metavar=metavar, show_default=False, help=help_text)])
+
+
+_DESIGN_FILE = _design_file()
 _NAME = inspect.Parameter(
     "design_name", inspect.Parameter.KEYWORD_ONLY, default=None,
     annotation=Annotated[Optional[str], typer.Option("--name", help="design name (default: file stem or 'default')",
@@ -173,10 +178,12 @@ def _parameter_options() -> list[inspect.Parameter]:
     return out
 
 
-def with_design_options(fn: Callable) -> Callable:
+def with_design_options(fn: Callable, file_argument: Optional[tuple[str, str]] = None) -> Callable:
     """Give a command the design options; it receives them as ``design: DesignOptions``.
 
-    The positional DESIGN.toml comes first, the command's own arguments after it.
+    The positional DESIGN.toml comes first, the command's own arguments after it;
+    ``file_argument`` = (metavar, help) describes it otherwise (``review`` also takes a
+    build folder there).
     """
     sig = inspect.signature(fn, eval_str=True)  # the command modules use postponed annotations
     own = [q for q in sig.parameters.values() if q.name != "design"]
@@ -192,7 +199,7 @@ def with_design_options(fn: Callable) -> Callable:
             kwargs.pop(k, None)
         return fn(*args, design=DesignOptions(design_file, values, design_name, tolerance), **kwargs)
 
-    params = [_DESIGN_FILE] + positional + keyword + added
+    params = [_design_file(*file_argument) if file_argument else _DESIGN_FILE] + positional + keyword + added
     wrapper.__signature__ = sig.replace(parameters=params)
     wrapper.__annotations__ = {q.name: q.annotation for q in params}
     return wrapper
@@ -215,11 +222,13 @@ class CommandGroup:
         self.app = new_typer(help_text, **({"cls": cls} if cls else {})) if name else None
         self._commands: list[tuple[str, Callable]] = []
 
-    def command(self, name: str, design: bool = False) -> Callable[[Callable], Callable]:
-        """Declare a command; ``design=True`` gives it the design options (``design: DesignOptions``)."""
+    def command(self, name: str, design: bool = False,
+                file_argument: Optional[tuple[str, str]] = None) -> Callable[[Callable], Callable]:
+        """Declare a command; ``design=True`` gives it the design options (``design: DesignOptions``),
+        ``file_argument`` = (metavar, help) names its positional design file otherwise."""
 
         def decorate(fn: Callable) -> Callable:
-            self._commands.append((name, with_design_options(fn) if design else fn))
+            self._commands.append((name, with_design_options(fn, file_argument) if design else fn))
             return fn
 
         return decorate

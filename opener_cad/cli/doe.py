@@ -1,4 +1,4 @@
-"""``opener-cad doe``: the paper's Box-Behnken study (design, batch build, fit, optimum, plots).
+"""``opener-cad doe``: the paper's Box-Behnken study (design, batch build, fit, optimum, plots, report).
 
 numpy, scipy and matplotlib are imported inside the commands.
 """
@@ -10,7 +10,8 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .common import CommandGroup, FormatOption, check_format, fail, run_guarded
+from .common import CommandGroup, ForceOption, FormatOption, check_format, fail, run_guarded
+from .review import review_summary
 
 group = CommandGroup("doe", "The Box-Behnken study: build every run, fit the quadratic models, find the optimum, "
                      "plot.")
@@ -263,6 +264,29 @@ def plot_command(
 
     names = run_guarded(run)
     typer.echo(f"wrote {len(names)} PNG files into {out}/")
+
+
+@group.command("report")
+def report_command(
+    study: Annotated[Path, typer.Argument(help="study folder written by 'opener-cad doe bbd'", show_default=False)],
+    goal: Annotated[Optional[List[str]], typer.Option(
+        "--goal", help="RESPONSE=min|max for the optimum (repeat) [default: the paper's, Y1_resistance_N=min "
+                       "and Y2_stability_pct=max, when both columns are filled in]")] = None,
+    force: ForceOption = False,
+) -> None:
+    """Write STUDY/review/index.html: a thumbnail per run with its levels and responses, ANOVA, surfaces, optimum.
+
+    Runs not built yet are pictured from their parts, built in memory; the fits use the
+    response columns of run_table.csv that are filled in.
+    """
+
+    def run():
+        from ..doe.report import write_study_report
+
+        return write_study_report(study, goals=goal, force=force)
+
+    review_dir, files = run_guarded(run)
+    typer.echo(review_summary(review_dir, files))
 
 
 @group.command("example")

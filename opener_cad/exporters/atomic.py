@@ -2,7 +2,8 @@
 
 The one temporary-file-and-rename sequence of the program (:func:`atomic_path`):
 every file is written under a temporary name in its own folder and renamed into
-place when complete. :func:`staged_folder` does the same for a whole folder, and
+place when complete. :func:`staged_folder` does the same for a whole folder
+(:func:`write_folder`: a folder of files given in memory), and
 :func:`check_writable_target` refuses a target before any expensive work.
 """
 
@@ -13,7 +14,7 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Mapping
 
 from ..errors import OutputError, OutputExistsError
 
@@ -76,15 +77,29 @@ def write_output_file(path: Path, text: str, force: bool = False) -> None:
         raise OutputError(str(path), exc.strerror or str(exc)) from None
 
 
-def write_into_folder(folder: Path, files: dict[str, str]) -> None:
-    """Write each ``{name: text}`` into ``folder`` (made if needed), each file atomically."""
+def write_into_folder(folder: Path, files: Mapping[str, str | bytes]) -> None:
+    """Write each ``{name: text or bytes}`` into ``folder`` (made if needed), each file atomically.
+
+    The names are plain file names (no folder, no leading dot)."""
     folder = Path(folder)
+    for name in files:
+        if Path(name).name != name or name.startswith("."):
+            raise ValueError(f"not a plain file name: {name!r}")
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        for name, text in files.items():
-            write_text_atomic(folder / name, text)
+        for name, data in files.items():
+            write_bytes_atomic(folder / name, data.encode("utf-8") if isinstance(data, str) else data)
     except OSError as exc:
         raise OutputError(str(folder), exc.strerror or str(exc)) from None
+
+
+def write_folder(out_dir: Path, files: Mapping[str, str | bytes], force: bool = False) -> Path:
+    """A whole folder of ``files`` (:func:`write_into_folder`) published by :func:`staged_folder`:
+    nothing appears at ``out_dir`` unless every file was written; an existing one is replaced only
+    when ``force``."""
+    with staged_folder(Path(out_dir), force=force) as stage:
+        write_into_folder(stage, files)
+    return Path(out_dir)
 
 
 def check_writable_target(out_dir: Path, force: bool) -> None:
