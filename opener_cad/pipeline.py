@@ -143,14 +143,55 @@ def review_build_folder(folder: Path, force: bool = False) -> tuple[Path, dict[s
     returns (the review folder, its files). Everything is made in memory first: a failure leaves
     no files, and an existing ``review/`` is replaced only when ``force``."""
     from .exporters.atomic import check_writable_target, write_folder
-    from .review import make_review, source_from_folder
+    from .review import make_review
 
-    source = source_from_folder(Path(folder))  # refuse a folder that is no build first
+    source = read_build_folder(Path(folder))  # refuse a folder that is no build first
     target = Path(folder) / REVIEW_DIR
     check_writable_target(target, force)
     files = make_review(source).files
     write_folder(target, files, force=force)
     return target, files
+
+
+def read_build_folder(folder: Path):
+    """What :func:`write_outputs` wrote into ``folder``, read back for a review (nothing is built again):
+    ``design.toml``, ``report.json`` (the rule verdicts with their points), ``opener.step`` (the exact
+    solids, by part name), ``furrow.png``, and the part meshes ``manifest.json`` lists, in the units it
+    states (:mod:`opener_cad.dem.folder`). A :class:`~opener_cad.errors.BuildFolderError` names what
+    is missing. Returns a :class:`opener_cad.review.ReviewSource`."""
+    from .dem.folder import load_manifest, part_points
+    from .dem.manifest import MANIFEST_FILE
+    from .design import load_design_file
+    from .errors import BuildFolderError
+    from .exporters.step import read_assembly_step
+    from .layout import opener_layout
+    from .parts import PART_NAMES
+    from .review import ReviewSource
+    from .review.source import mesh_of_corners
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise BuildFolderError(str(folder), "not a folder (give a build folder or a design file)")
+    if not (folder / REPORT_JSON).is_file():
+        raise BuildFolderError(str(folder), f"no {REPORT_JSON}: not a complete build folder "
+                                            "(build it with 'opener-cad build' first)")
+    try:
+        report = json.loads((folder / REPORT_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise BuildFolderError(str(folder / REPORT_JSON), f"cannot be read as JSON ({exc})") from None
+    missing = [n for n in (DESIGN_FILE, ASSEMBLY_FILE, FURROW_PNG) if not (folder / n).is_file()]
+    if missing:
+        raise BuildFolderError(str(folder), f"missing {', '.join(missing)}: not a complete build folder")
+    points = part_points(folder, load_manifest(folder))  # every part file the manifest lists
+    design = load_design_file(str(folder / DESIGN_FILE))  # a DesignFileError names the file and line
+    solids = read_assembly_step(folder / ASSEMBLY_FILE)
+    for file, found in ((ASSEMBLY_FILE, solids), (MANIFEST_FILE, points)):
+        absent = [n for n in PART_NAMES if n not in found]
+        if absent:
+            raise BuildFolderError(str(folder / file), f"has no part named {', '.join(absent)}")
+    return ReviewSource(design, opener_layout(design), {n: solids[n] for n in PART_NAMES},
+                        {n: mesh_of_corners(points[n]) for n in PART_NAMES}, report,
+                        (folder / FURROW_PNG).read_bytes(), folder)
 
 
 def write_liggghts_deck(build_dir: Path, out_dir: Path | None = None, options: DeckOptions = DeckOptions(),

@@ -90,7 +90,8 @@ def build_report(result: BuildResult, checks: CheckResult | None, files: dict) -
     return report
 
 
-def _fmt(v, digits=4):
+def cell_text(v, digits: int = 4) -> str:
+    """A value for a table cell of a report: '-' for none, yes/no, a float to ``digits`` digits."""
     if v is None:
         return "-"
     if isinstance(v, bool):
@@ -132,12 +133,12 @@ def report_markdown(report: dict) -> str:
     for name, p in report["parts"].items():
         valid = "yes" if p["mesh_valid"] else "no: " + "; ".join(p["mesh_problems"])
         out.append(f"| {name} | `{p['file']}` | {p['volume_mm3']:.0f} mm³ | {p['mass_kg']:.3f} kg | "
-                   f"{p['triangles']} | {_fmt(p['watertight'])} | {_fmt(p['outward_normals'])} | {valid} |")
+                   f"{p['triangles']} | {cell_text(p['watertight'])} | {cell_text(p['outward_normals'])} | {valid} |")
     if "rules" in report:
         out += ["", "## Design rules", "", "| rule | severity | status | value | limit | message |",
                 "|---|---|---|---:|---|---|"]
         for r in report["rules"]:
-            out.append(f"| {r['id']} | {r['severity']} | {r['status']} | {_fmt(r['value'])} {r.get('unit', '')} "
+            out.append(f"| {r['id']} | {r['severity']} | {r['status']} | {cell_text(r['value'])} {r.get('unit', '')} "
                        f"| {r.get('limit', '')} | {r.get('message', '')} |")
         failed = [r for r in report["rules"] if r["status"] == "fail"]
         if failed:

@@ -10,13 +10,14 @@ For one design (``opener-cad review``, ``build --review``), ``review/`` holds:
 - ``index.html``, one self-contained page: :mod:`.html`, put together by :mod:`.bundle`.
 
 Everything here is in memory (bytes, figures, arrays): :func:`make_review` of a
-:class:`ReviewSource` (:func:`source_from_build`, :func:`source_from_folder`) returns the
-files, and :mod:`opener_cad.pipeline` hands them to the exporters. The study report
+:class:`ReviewSource` (:func:`source_from_build`, or a build folder read back by
+:func:`opener_cad.pipeline.read_build_folder`) returns the files, and
+:mod:`opener_cad.pipeline` hands them to the exporters. The study report
 (``opener-cad doe report``) is :mod:`opener_cad.doe.report`, which uses the renderer
 and the page shell of this package.
 """
 
 from .bundle import Review, make_review
-from .source import ReviewSource, source_from_build, source_from_folder
+from .source import ReviewSource, source_from_build
 
-__all__ = ["Review", "ReviewSource", "make_review", "source_from_build", "source_from_folder"]
+__all__ = ["Review", "ReviewSource", "make_review", "source_from_build"]

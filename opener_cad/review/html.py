@@ -79,14 +79,10 @@ def page(title: str, header_lines: Sequence[str], body: str) -> str:
 
 
 def n(v, digits: int = 4) -> str:
-    """A number for a table cell."""
-    if v is None:
-        return "–"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, (int, float)):
-        return f"{v:.{digits}g}"
-    return escape(str(v))
+    """A value for a table cell (report.md's way), escaped."""
+    from ..report import cell_text
+
+    return escape(cell_text(v, digits))
 
 
 def ordered_verdicts(rules: Sequence[Mapping]) -> list[Mapping]:
