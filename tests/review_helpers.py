@@ -58,6 +58,27 @@ def path_points(element) -> np.ndarray:
     return np.array(pts)
 
 
+def text_boxes(root) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
+    """(text, id of its group, lower corner, upper corner) of every <text> of an SVG sheet (sheet mm): the
+    box of its glyphs, estimated as 0.6 of the font size per character, from 0.75 of the size above the
+    baseline to 0.2 below it, turned by its rotation."""
+    parents = {child: parent for parent in root.iter() for child in parent}
+    out = []
+    for t in root.iter(f"{{{SVG_NS['svg']}}}text"):
+        x, y, size, text = float(t.get("x")), float(t.get("y")), float(t.get("font-size")), t.text or ""
+        w = 0.6 * size * len(text)
+        a = {"start": 0.0, "middle": -0.5, "end": -1.0}[t.get("text-anchor")]
+        corners = np.array([[a * w, -0.75 * size], [(a + 1) * w, -0.75 * size], [a * w, 0.2 * size],
+                            [(a + 1) * w, 0.2 * size]])
+        turn = re.search(r"rotate\(([-\d.]+)", t.get("transform", ""))
+        if turn:  # SVG's rotate() turns clockwise as seen on the sheet (y down)
+            th = np.radians(float(turn.group(1)))
+            corners = corners @ np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]]).T
+        c = corners + (x, y)
+        out.append((text, parents[t].get("id", ""), c.min(axis=0), c.max(axis=0)))
+    return out
+
+
 def number_in(text: str) -> float:
     """The (first) number written in a dimension's text: '⌀344' -> 344, 'b = 18.39 (eq. 20)' -> 18.39."""
     match = re.search(r"-?\d+(?:\.\d+)?", text)

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from oracles import placed_left_disk
-from review_helpers import SVG_NS, build_of, exact_view_bounds, number_in, path_points, review_of, svg_root
+from review_helpers import (SVG_NS, build_of, exact_view_bounds, number_in, path_points, review_of, svg_root,
+                            text_boxes)
 
 OTHER = {"disk_diameter": 380.0, "disk_angle": 16.5, "convergence_angle": 70.0, "depth": 45.0,
          "seed_baffle_thickness": 18.0, "seed_baffle_outlet_height": 15.0, "bolt_spacing_x": 140.0,
@@ -117,6 +118,56 @@ def test_views_and_title_block_fit_the_sheet_without_overlapping(changes, label)
     for i, a in enumerate(boxes):
         for b in boxes[i + 1:]:
             assert a[2] < b[0] or b[2] < a[0] or a[3] < b[1] or b[3] < a[1], "two views overlap"
+
+
+#: The corners of the paper's ranges (D mm, phi deg, beta deg) and the largest allowed disk.
+SHEET_DESIGNS = [{}, OTHER, {"disk_diameter": 400.0, "disk_angle": 20.0, "convergence_angle": 75.0},
+                 {"disk_diameter": 320.0, "disk_angle": 10.0, "convergence_angle": 55.0},
+                 {"disk_diameter": 800.0, "depth": 60.0}]
+
+
+@pytest.mark.parametrize("changes", SHEET_DESIGNS, ids=["default", "other", "D400", "D320", "D800"])
+def test_every_line_and_text_is_inside_the_frame_and_no_two_texts_collide(changes):
+    from opener_cad.review.sheet import SHEETS
+
+    root = svg_root(review_of(changes).files["drawing.svg"])
+    W, H = SHEETS[root.get("data-sheet")]
+    title = path_points(root.find(".//svg:g[@id='title-block']", SVG_NS))
+    tb = (title[:, 0].min(), title[:, 1].min())
+    for group in root.findall("svg:g", SVG_NS):
+        if group.get("id") in ("frame", "title-block"):
+            continue
+        pts = path_points(group)
+        if len(pts):
+            assert pts[:, 0].min() >= 20 and pts[:, 1].min() >= 10, group.get("id")
+            assert pts[:, 0].max() <= W - 10 and pts[:, 1].max() <= H - 10, group.get("id")
+            assert not ((pts[:, 0] > tb[0]) & (pts[:, 1] > tb[1])).any(), f"{group.get('id')} in the title block"
+    boxes = text_boxes(root)
+    for text, group, lo, hi in boxes:
+        assert lo[0] >= 20 and lo[1] >= 10 and hi[0] <= W - 10 and hi[1] <= H - 10, (text, group)
+        if group != "title-block":
+            assert hi[0] < tb[0] or hi[1] < tb[1], (text, "in the title block")
+    for i, (t1, _, lo1, hi1) in enumerate(boxes):
+        for t2, _, lo2, hi2 in boxes[i + 1:]:
+            assert not ((lo1 < hi2).all() and (lo2 < hi1).all()), f"{t1!r} and {t2!r} overlap"
+
+
+def test_the_sheet_is_the_smallest_workshop_sheet_at_the_largest_standard_scale():
+    """The default design fits A2 at 1:2 and not A3 there; the paper's largest corner does not fit A2 at 1:2
+    and goes to A3 at 1:5. Checked against the views' exact sizes (the B-rep's bounding box)."""
+    from opener_cad.review import drawing
+
+    for changes, expect in (({}, ("A2", 0.5)),
+                            ({"disk_diameter": 400.0, "disk_angle": 20.0, "convergence_angle": 75.0}, ("A3", 0.2))):
+        d = review_of(changes).drawing
+        assert (d.sheet.name, d.scale) == expect, changes
+        solids = dict(build_of(changes).parts.items())
+        height = {n: np.ptp(exact_view_bounds(solids, v.towards_eye, v.right)[1::2])
+                  for n, v in (("front", drawing.FRONT), ("top", drawing.TOP))}
+        # the front view above the top view at 1:2 needs their heights and the rooms between and around them
+        need = (height["front"] + height["top"]) * 0.5 + drawing.TOP_ROOM + drawing.ROW_ROOM + drawing.BOTTOM_ROOM
+        assert (need <= 420 - 2 * drawing.BORDER) == (expect == ("A2", 0.5))
+        assert need > 297 - 2 * drawing.BORDER  # never A3 at 1:2
 
 
 def test_title_block_states_design_date_version_scale_units_frame():

@@ -3,9 +3,12 @@
 The views are OCCT's exact hidden-line projections of the placed solids
 (:mod:`opener_cad.review.hlr`), in first-angle projection (ISO 5456-2): the
 front view (looking against the travel) at the top left, the view from its left
-(the opener's right side, looking along +y) to its right, the top view below it.
-View A looks along the hinge line through m, where both inner faces are seen
-edge-on, so that the disk angle phi is drawn in true size.
+(the opener's right side, looking along +y) to its right at the same heights,
+the top view below the front view at the same y. Standing where the projection
+puts them they carry no labels. View A looks along the hinge line through m,
+where both inner faces are seen edge-on, so that the disk angle phi is drawn in
+true size; it stands in the first free place (below the side view, else right of
+it), labelled, at the next larger ISO 5455 scale than the sheet's.
 
 The dimensions are the ones that define the opener: D, phi, beta, the
 convergence point m with its heights above the furrow bottom and the soil
@@ -13,9 +16,10 @@ surface, eq. 20's b, the working depth h, the seed baffle's thickness and outlet
 height, and the bolt pattern. Each dimension's text carries ``data-quantity`` in
 the SVG so that a reader (or a test) can find it; its words are the value.
 
-The sheet is the smallest ISO A sheet from A3 to A1 that holds the views, their
-dimensions and the title block at 1:1 or 1:2 (1:1 when it fits there); else A0
-at 1:2; else the smallest sheet at 1:5, then 1:10; else A0 at 1:20. Pure: a
+The sheet and scale are the first of :data:`CANDIDATES` on which the views, the
+room their dimensions take, View A and the title block all fit: the largest ISO
+5455 scale at which the drawing fits A3 or A2, the smaller sheet first (the
+default design: A2 at 1:2); A1 or A0 at 1:20 only beyond that. Pure: a
 :class:`Drawing` holds the sheet; SVG and PDF are :mod:`opener_cad.review.sheet`'s
 renderings of it.
 """
@@ -33,17 +37,26 @@ from .views import FRONT, SIDE, TOP, ViewDirection
 
 PRINCIPAL_VIEWS = (FRONT, SIDE, TOP)
 
-#: (sheet, scale) in order of preference; the first that holds the drawing is taken.
-CANDIDATES = ([(s, k) for s in ("A3", "A2", "A1") for k in (1.0, 0.5)] + [("A0", 0.5)]
-              + [(s, k) for k in (0.2, 0.1) for s in ("A3", "A2", "A1", "A0")] + [("A0", 0.05)])
+#: ISO 5455 reduction scales, largest first, and the sheets a workshop prints (ISO 216, landscape).
+SCALES = (1.0, 0.5, 0.2, 0.1, 0.05)
+WORKSHOP_SHEETS = ("A3", "A2")
+#: (sheet, scale) in order of preference: the largest scale at which the drawing fits A3 or A2 (the
+#: smaller sheet first); A1 and A0 only when nothing fits A2 at 1:20.
+CANDIDATES = [(s, k) for k in SCALES for s in WORKSHOP_SHEETS] + [("A1", 0.05), ("A0", 0.05)]
 
 BORDER_LEFT, BORDER = 20.0, 10.0  # ISO 5457: a wider margin on the left for filing
 TITLE_W, TITLE_H = 180.0, 58.0  # ISO 7200: at most 180 mm wide
 DIM_TEXT = 3.5  # mm, ISO 3098
 ARROW_L, ARROW_W = 3.0, 1.0
-# room around the views for their dimensions (sheet mm)
-LEFT_ROOM, MID_ROOM, RIGHT_ROOM, TOP_ROOM, ROW_ROOM, BOTTOM_ROOM = 34.0, 40.0, 40.0, 16.0, 44.0, 14.0
+# Room around the principal views for their dimensions (sheet mm). The views stand in ISO 5456-2's
+# first-angle arrangement and so carry no labels; what lies outside them: left of the front and top
+# views the depth h and the bolt holes' leader, between front and side view the seed outlet's
+# height, right of the side view the heights of m, below the front view eq. 20's b, right of the
+# top view the bolt spacing along the travel.
+LEFT_ROOM, MID_ROOM, RIGHT_ROOM, TOP_ROOM, ROW_ROOM, BOTTOM_ROOM = 34.0, 40.0, 44.0, 6.0, 12.0, 4.0
+TOP_RIGHT_ROOM = 24.0  # right of the top view: the bolt spacing along the travel
 AUX_HALF_MM = 45.0  # half-size of View A's window about m (model mm)
+AUX_LABEL_ROOM, AUX_SIDE_ROOM, GAP = 16.0, 28.0, 6.0  # View A's label above it, the φ text beside it
 
 
 def fmt_length(v: float) -> str:
@@ -235,45 +248,61 @@ def _sizes(projections: Mapping[str, Projection], k: float) -> dict:
     return out
 
 
+def _clear(box, other) -> bool:
+    """Whether two boxes (left, top, right, bottom) do not overlap."""
+    return box[2] <= other[0] or other[2] <= box[0] or box[3] <= other[1] or other[3] <= box[1]
+
+
 def _layout(projections: Mapping[str, Projection], sheet: str, k: float):
-    """Sheet origins of the three views at scale k on ``sheet``, or None when they do not fit."""
+    """(sheet origins of the three views, centre of View A) at scale k on ``sheet``, or None when the
+    views, their dimensions, View A and the title block do not all fit inside the frame."""
     W, H = SHEETS[sheet]
     s = _sizes(projections, k)
-    (wf, hf), (ws, _), (_, ht) = s["front"], s["side"], s["top"]
-    left = BORDER_LEFT + LEFT_ROOM
-    top = BORDER + TOP_ROOM
-    need_w = left + wf + MID_ROOM + ws + RIGHT_ROOM + BORDER
-    need_h = top + hf + ROW_ROOM + ht + BOTTOM_ROOM + BORDER
-    if need_w > W or need_h > H:
-        return None
-    aux = 2 * AUX_HALF_MM * aux_scale(k)
-    right_of_top = left + wf + RIGHT_ROOM
-    free_w = W - BORDER - right_of_top
-    if free_w < TITLE_W:
-        return None
+    (wf, hf), (ws, _), (wt, ht) = s["front"], s["side"], s["top"]
+    left, top = BORDER_LEFT + LEFT_ROOM, BORDER + TOP_ROOM
+    side_left = left + wf + MID_ROOM
     row2 = top + hf + ROW_ROOM
-    # View A sits right of the top view, above the title block
-    if row2 + TOP_ROOM + aux + 24 > H - BORDER - TITLE_H or aux + 60 > free_w:
+    frame = (BORDER_LEFT, BORDER, W - BORDER, H - BORDER)
+    title = (W - BORDER - TITLE_W, H - BORDER - TITLE_H, W - BORDER, H - BORDER)
+    # each view with the room its dimensions take
+    taken = [(BORDER_LEFT, BORDER, side_left + ws + RIGHT_ROOM, top + hf + ROW_ROOM),  # front and side
+             (BORDER_LEFT, row2, left + wt + TOP_RIGHT_ROOM, row2 + ht + BOTTOM_ROOM)]  # top
+    if any(b[2] > frame[2] or b[3] > frame[3] or not _clear(b, title) for b in taken):
+        return None
+    # View A in the first place it fits: below the side view (right of the top view), else right of it
+    a = 2 * AUX_HALF_MM * aux_scale(k)
+    need_w, need_h = a + 2 * AUX_SIDE_ROOM, a + AUX_LABEL_ROOM + GAP
+    slots = [(taken[1][2], taken[0][3], frame[2], frame[3]), (taken[0][2], BORDER, frame[2], frame[3])]
+    for x0, y0, x1, y1 in slots:
+        # the tallest free box of the slot that keeps clear of the title block
+        for y_end in (title[1], y1):
+            x_end = x1 if y_end <= title[1] else title[0]
+            if x_end - x0 >= need_w and y_end - y0 >= need_h:
+                aux_centre = ((x0 + x_end) / 2, y0 + AUX_LABEL_ROOM + (y_end - y0 - AUX_LABEL_ROOM) / 2)
+                break
+        else:
+            continue
+        break
+    else:
         return None
     ex = {n: p.extents() for n, p in projections.items()}
-    fx0, fy0, fx1, fy1 = ex["front"]
-    sx0 = ex["side"][0]
-    tx0, ty1 = ex["top"][0], ex["top"][3]
+    fy1 = ex["front"][3]
     origins = {
-        "front": (left - fx0 * k, top + fy1 * k),
-        "side": (left + wf + MID_ROOM - sx0 * k, top + fy1 * k),  # same z as the front view
-        "top": (left - tx0 * k, row2 + ty1 * k),  # same y as the front view
+        "front": (left - ex["front"][0] * k, top + fy1 * k),
+        "side": (side_left - ex["side"][0] * k, top + fy1 * k),  # the same heights as the front view
+        "top": (left - ex["top"][0] * k, row2 + ex["top"][3] * k),  # the same y as the front view
     }
-    aux_centre = (right_of_top + 36 + aux / 2, row2 + TOP_ROOM + aux / 2)
     return origins, aux_centre
 
 
 def aux_scale(k: float) -> float:
-    """View A is a detail: twice the sheet's scale, at most 1:1."""
-    return min(1.0, 2.0 * k)
+    """View A is a detail: the next larger ISO 5455 scale than the sheet's, at most 1:1."""
+    larger = [s for s in SCALES if s > k]
+    return larger[-1] if larger else k
 
 
 def choose_sheet(projections: Mapping[str, Projection]) -> tuple[str, float]:
+    """The first of :data:`CANDIDATES` that holds the drawing."""
     for sheet, k in CANDIDATES:
         if _layout(projections, sheet, k) is not None:
             return sheet, k
@@ -326,10 +355,12 @@ def build_drawing(solids: Mapping[str, object], layout, meta: Mapping[str, str])
         group = f"view-{name}"
         sheet.groups[group] = _group_attrs(pv, pv.view.title)
         _draw_view(sheet, pv, group)
-        left, top, right, bottom = pv.box()
-        sheet.text((left + right) / 2, top - 12.0, pv.view.title, size=3.5, group=f"label-{name}", bold=True)
-        if pv.scale != k:
-            sheet.text((left + right) / 2, top - 7.5, f"scale {scale_text(pv.scale)}", size=2.5, group=f"label-{name}")
+    # the principal views stand where first-angle projection puts them and carry no label (ISO 5456-2);
+    # View A, a view in the direction of the arrow A, is labelled with its scale
+    left, top, right, bottom = aux.box()
+    sheet.text((left + right) / 2, top - 9.0, "A", size=5.0, group="label-hinge", bold=True)
+    sheet.text((left + right) / 2, top - 3.5, f"along the hinge line through m, partial; scale {scale_text(ka)}",
+               size=2.5, group="label-hinge")
 
     front, side, top = views["front"], views["side"], views["top"]
     _reference_levels(sheet, front, d, "dims-front")
@@ -432,8 +463,10 @@ def _top_dimensions(dims: Dimensioner, pv: PlacedView, layout) -> None:
     rear = [h for h in holes if h[0] < layout.flange_x[0] + (layout.flange_x[1] - layout.flange_x[0]) / 2]
     rear.sort(key=lambda h: h[1])
     pa, pb = pv.sheet_xy([rear[0], rear[-1]])
-    dims.linear(pa, pb, False, top - 5.0, fmt_length(d.bolt_spacing_y), "bolt_spacing_y",
-                d.bolt_spacing_y, g)
+    # across the travel between the rear holes, on the flange behind them (the band above the view
+    # holds eq. 20's b of the front view)
+    dims.linear(pa, pb, False, pa[1] - (d.bolt_hole_diameter / 2 * pv.scale + 5.0), fmt_length(d.bolt_spacing_y),
+                "bolt_spacing_y", d.bolt_spacing_y, g)
     left_side = sorted([h for h in holes if h[1] > 0], key=lambda h: h[0])
     qa, qb = pv.sheet_xy([left_side[0], left_side[-1]])
     dims.linear(qa, qb, True, right + 10.0, fmt_length(d.bolt_spacing_x), "bolt_spacing_x",
