@@ -15,12 +15,14 @@ $(STAMP): pyproject.toml $(SOURCES)
 	$(BIN)/python -m pip install --quiet '.[test]'
 	touch $(STAMP)
 
-demo: $(STAMP)
-	$(BIN)/opener-cad build --force
-	@echo "The default design is in outputs/default/"
-
-# off-screen rendering of the review (VTK through EGL on Mesa's software renderer): docs/review.md
+# The review's off-screen renders: VTK through EGL on Mesa's software renderer (docs/review.md).
+# tools/debian-packages.sh installs those of the Debian packages that are missing.
 RENDER_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri
+
+demo: $(STAMP)
+	sh tools/debian-packages.sh $(RENDER_PACKAGES)
+	$(BIN)/opener-cad build --force --review
+	@echo "The default design is in outputs/default/; open outputs/default/review/index.html"
 
 test: $(STAMP)
 	sh tools/debian-packages.sh $(RENDER_PACKAGES)

@@ -1,7 +1,9 @@
 #!/bin/sh
 # Install the Debian packages named on the command line that are not installed yet (nothing when all are).
-# Used by `make test` (EGL for the review's off-screen renders) and .ci/run (also chromium).
-# apt-get needs root; without root it tries sudo, else it names the packages and fails.
+# Used by `make demo` and `make test` (EGL for the review's off-screen renders) and by .ci/run (LIGGGHTS,
+# chromium). apt-get needs root; without root it tries sudo, else it names the packages and fails.
+# It installs from the package lists at hand and fetches them (apt-get update) only when that fails,
+# so that several calls in a row fetch them once at most.
 set -eu
 missing=""
 for pkg in "$@"; do
@@ -19,7 +21,10 @@ else
     exit 1
 fi
 echo "installing Debian packages:$missing"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
+APT="$SUDO env DEBIAN_FRONTEND=noninteractive apt-get"
 # shellcheck disable=SC2086
-$SUDO apt-get install -y -qq $missing >/dev/null
+if ! $APT install -y -qq $missing >/dev/null 2>&1; then
+    $APT update -qq
+    # shellcheck disable=SC2086
+    $APT install -y -qq $missing >/dev/null
+fi
