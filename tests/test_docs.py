@@ -44,8 +44,19 @@ def _dem_page_wrote_what_it_says(folder):
     assert (folder / "outputs" / "fine" / "disk_left.step").is_file()
 
 
+def _review_page_wrote_what_it_says(folder):
+    for build in ("default", "narrow"):
+        assert (folder / "outputs" / build / "report.json").is_file()
+        assert (folder / "outputs" / build / "review" / "index.html").is_file()
+    narrow = json.loads((folder / "outputs" / "narrow" / "review" / "section.json").read_text())
+    assert narrow["status"] == "fail" and "24 mm" not in narrow["label"]  # the clearance, not the thickness
+    assert not (folder / "outputs" / "absent").exists()
+    assert (folder / "study" / "review" / "index.html").is_file() and not (folder / "study" / "run_01").exists()
+
+
 #: What a page's commands must have written, checked after they ran.
-WROTE = {"README.md": _readme_wrote_what_it_says, "dem.md": _dem_page_wrote_what_it_says}
+WROTE = {"README.md": _readme_wrote_what_it_says, "dem.md": _dem_page_wrote_what_it_says,
+         "review.md": _review_page_wrote_what_it_says}
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)

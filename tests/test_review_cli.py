@@ -94,11 +94,14 @@ def test_review_refuses_what_is_not_a_build(tmp_path, make, words):
     assert not (target / "review").exists()
 
 
-def test_review_of_a_folder_refuses_design_options(default_output, tmp_path):
+@pytest.mark.parametrize("option", [("--disk-angle", "15 deg"), ("-D", "360"), ("--name", "x"), ("--out", "elsewhere"),
+                                    ("--tolerance", "0.1 mm"), ("--rules", "default"), ("--units", "m")])
+def test_review_of_a_folder_refuses_design_options(default_output, tmp_path, option):
     folder = tmp_path / "d"
     shutil.copytree(default_output, folder)
-    one_line_error(run("review", folder, "--disk-angle", "15 deg"), "--disk-angle", "design options")
-    assert not (folder / "review").exists()
+    flag = "--disk-diameter" if option[0] == "-D" else option[0]
+    one_line_error(run("review", folder, *option), flag, "design options")
+    assert not (folder / "review").exists() and not (tmp_path / "elsewhere").exists()
 
 
 def test_review_of_a_bad_design_value_is_one_line(tmp_path):
@@ -126,6 +129,19 @@ def test_review_without_egl_is_one_line_naming_the_packages(default_output, tmp_
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "libegl-mesa0" in lines[0] and "cannot render off-screen" in lines[0], done.stderr
     assert not (folder / "review").exists()
+
+
+def test_build_with_review_without_egl_writes_no_build_either(tmp_path):
+    """The review is made before the build folder is written: without EGL, 'build --review' leaves nothing."""
+    import os
+
+    env = dict(os.environ, __EGL_VENDOR_LIBRARY_FILENAMES=str(tmp_path / "no-vendor.json"))
+    done = subprocess.run([sys.executable, "-m", "opener_cad.cli", "build", "--out", str(tmp_path / "b"), "--review"],
+                          capture_output=True, text=True, env=env)
+    assert done.returncode == 2, done.stdout + done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "libegl-mesa0" in lines[0], done.stderr
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_review_of_a_build_in_metres_reads_its_meshes_in_mm(tmp_path):

@@ -4,6 +4,7 @@ exact projections at the sheet's scale, and the PDF is one page of the sheet's s
 from __future__ import annotations
 
 import io
+import json
 import math
 import re
 
@@ -201,3 +202,28 @@ def test_pdf_is_one_page_of_the_sheet_size(changes, label):
     text = pdf.pages[0].extract_text()
     scale = svg_root(review.files["drawing.svg"]).find(".//svg:text[@data-field='scale']", SVG_NS).text
     assert scale in text and "first angle" in text
+
+
+def test_the_figures_docs_review_quotes_are_the_programs():
+    """docs/review.md's sheet decision and section label, derived again here (so that the page cannot drift)."""
+    from docs import ROOT
+    from opener_cad.review import drawing
+
+    page = " ".join((ROOT / "docs" / "review.md").read_text(encoding="utf-8").split())
+    d = review_of().drawing
+    assert (d.sheet.name, d.scale) == ("A2", 0.5) and "**A2 at 1:2**" in page
+    solids = dict(build_of({}).parts.items())
+    size = {n: exact_view_bounds(solids, v.towards_eye, v.right) for n, v in (("front", drawing.FRONT),
+                                                                               ("top", drawing.TOP))}
+    front_w, front_h = size["front"][2] - size["front"][0], size["front"][3] - size["front"][1]
+    top_h = size["top"][3] - size["top"][1]
+    assert f"front view is {front_w:.0f} mm wide and {front_h:.1f} mm high" in page
+    assert f"the top view {top_h:.1f} mm deep" in page
+    assert f"{(front_h + top_h) / 2:.0f} mm of height at 1:2" in page
+    rooms = drawing.TOP_ROOM + drawing.ROW_ROOM + drawing.BOTTOM_ROOM
+    assert f"the {rooms:.0f} mm their dimensions take {(front_h + top_h) / 2 + rooms:.0f} mm" in page
+    corner = {"disk_diameter": 400.0, "disk_angle": 20.0, "convergence_angle": 75.0}
+    c = exact_view_bounds(dict(build_of(corner).parts.items()), drawing.FRONT.towards_eye, drawing.FRONT.right)
+    assert f"({c[3] - c[1]:.1f} mm high)" in page and review_of(corner).drawing.sheet.name == "A3"
+    label = " ".join(json.loads(review_of().files["section.json"])["label"].split())
+    assert f"`{label}`" in page
