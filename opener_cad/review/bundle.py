@@ -40,7 +40,8 @@ def make_review(source: ReviewSource, width: int = 1200, height: int = 900) -> R
     meta = {"design": d.name, "date": created[:10], "version": str(source.report.get("tool", {}).get("version", ""))}
     drawing = build_drawing(source.solids, source.layout, meta)
     svg = svg_text(drawing.sheet).encode("utf-8")
-    pdf = pdf_bytes(sheet_figure(drawing.sheet), {"Title": drawing.sheet.title, "Creator": f"opener-cad {meta['version']}"})
+    pdf = pdf_bytes(sheet_figure(drawing.sheet),
+                    {"Title": drawing.sheet.title, "Creator": f"opener-cad {meta['version']}"})
     glb = glb_bytes(source.meshes, PART_COLOURS, name=d.name)
 
     files = {v.name + ".png": v.png for v in views}
