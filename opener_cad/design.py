@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from .errors import ParameterError, did_you_mean
 from .units import format_quantity, parse_quantity, unit_of
@@ -44,10 +44,11 @@ class Param:
         hi = ")" if self.high_open else "]"
         return f"{lo}{format_quantity(self.low, self.kind)}, {format_quantity(self.high, self.kind)}{hi}"
 
-    def contains(self, value: float) -> bool:
+    def contains(self, value):
+        """Whether ``value`` lies in the allowed range (for an array: per element)."""
         above = value > self.low if self.low_open else value >= self.low
         below = value < self.high if self.high_open else value <= self.high
-        return above and below
+        return above & below
 
 
 def _p(key, kind, default, low, high, group, description, low_open=False, high_open=False, symbol=""):
@@ -114,11 +115,57 @@ PARAMETERS: tuple[Param, ...] = (
 PARAMETER_BY_KEY: dict[str, Param] = {p.key: p for p in PARAMETERS}
 
 #: The thinnest wall or web of material (mm) the relations between parameters may leave
-#: (see Design._check_relations).
+#: (see RELATIONS).
 MIN_WALL_MM = 1.0
 
 #: The three factors of the paper's study, in the paper's order.
 FACTORS = ("disk_diameter", "disk_angle", "convergence_angle")
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A relation between parameters without which the parts cannot be built at all.
+
+    ``holds(d, minimum)`` and ``bound(d, minimum)`` read the values by attribute (a
+    :class:`Design`, or arrays of designs: :class:`opener_cad.design_arrays.DesignArrays`
+    passes ``numpy.minimum`` and gets one verdict per design), so the one definition serves
+    both. ``bound`` is the limit of ``parameter`` that the message names.
+    """
+
+    parameter: str
+    holds: Callable[[Any, Callable], Any]
+    bound: Callable[[Any, Callable], Any]
+    message: str  # str.format fields: {bound}, {w} (MIN_WALL_MM) and every parameter key
+
+
+_W = MIN_WALL_MM
+
+#: Every relation, in the order they are checked. Where a relation leaves a wall or a web of
+#: material between two features (the hub's wall round the bore, the ring of flat outer face
+#: between the hub and the bevel, the flange between its bolt holes and its edges), that wall must
+#: be at least :data:`MIN_WALL_MM` thick: a thinner one makes faces of slivers that the kernel and
+#: the mesher cannot treat reliably (docs/frame.md, "The parts").
+RELATIONS: tuple[Relation, ...] = (
+    Relation("disk_edge_thickness", lambda d, mn: d.disk_edge_thickness <= d.disk_thickness,
+             lambda d, mn: d.disk_thickness, "must not exceed disk_thickness ({disk_thickness})"),
+    Relation("hub_diameter", lambda d, mn: d.hub_diameter / 2 <= d.disk_diameter / 2 - d.disk_bevel_width - _W,
+             lambda d, mn: 2 * (d.disk_diameter / 2 - d.disk_bevel_width - _W),
+             "must leave {w} of flat outer face inside the bevel: at most {bound}"),
+    Relation("bore_diameter", lambda d, mn: d.bore_diameter <= d.hub_diameter - 2 * _W,
+             lambda d, mn: d.hub_diameter - 2 * _W,
+             "must leave a hub wall of {w}: at most {bound} (hub_diameter {hub_diameter})"),
+    Relation("axle_diameter", lambda d, mn: d.axle_diameter < d.bore_diameter,
+             lambda d, mn: d.bore_diameter, "must be below bore_diameter ({bore_diameter})"),
+    Relation("depth", lambda d, mn: d.depth < d.disk_diameter / 2,
+             lambda d, mn: d.disk_diameter / 2, "must be below the disk radius ({bound})"),
+    Relation("bolt_hole_diameter",
+             lambda d, mn: d.bolt_hole_diameter <= mn(d.bolt_spacing_x, d.bolt_spacing_y) - _W,
+             lambda d, mn: mn(d.bolt_spacing_x, d.bolt_spacing_y) - _W,
+             "must leave {w} between the holes: at most {bound}"),
+    Relation("bolt_spacing_y", lambda d, mn: d.bolt_spacing_y + d.bolt_hole_diameter <= d.flange_width - 2 * _W,
+             lambda d, mn: d.flange_width - d.bolt_hole_diameter - 2 * _W,
+             "holes must lie inside the flange, {w} from its edges: at most {bound}"),
+)
 
 
 @dataclass(frozen=True)
@@ -181,44 +228,15 @@ class Design:
         self._check_relations()
 
     def _check_relations(self) -> None:
-        """Relations without which the parts cannot be built at all.
-
-        Where a relation leaves a wall or a web of material between two features (the hub's
-        wall round the bore, the ring of flat outer face between the hub and the bevel, the
-        flange between its bolt holes and its edges), that wall must be at least
-        :data:`MIN_WALL_MM` thick: a thinner one makes faces of slivers that the kernel and
-        the mesher cannot treat reliably (docs/frame.md, "The parts").
-        """
-        R = self.disk_diameter / 2
-        s = self.sources.get
-        w = MIN_WALL_MM
+        """The relations of :data:`RELATIONS`, in order; the first that fails is the error."""
         fmt = lambda v: format_quantity(v, "length")  # noqa: E731
-        if self.disk_edge_thickness > self.disk_thickness:
-            raise ParameterError("disk_edge_thickness", fmt(self.disk_edge_thickness),
-                                 f"must not exceed disk_thickness ({fmt(self.disk_thickness)})",
-                                 s("disk_edge_thickness"))
-        if self.hub_diameter / 2 > R - self.disk_bevel_width - w:
-            raise ParameterError("hub_diameter", fmt(self.hub_diameter),
-                                 f"must leave {fmt(w)} of flat outer face inside the bevel: at most "
-                                 f"{fmt(2 * (R - self.disk_bevel_width - w))}", s("hub_diameter"))
-        if self.bore_diameter > self.hub_diameter - 2 * w:
-            raise ParameterError("bore_diameter", fmt(self.bore_diameter),
-                                 f"must leave a hub wall of {fmt(w)}: at most {fmt(self.hub_diameter - 2 * w)} "
-                                 f"(hub_diameter {fmt(self.hub_diameter)})", s("bore_diameter"))
-        if self.axle_diameter >= self.bore_diameter:
-            raise ParameterError("axle_diameter", fmt(self.axle_diameter),
-                                 f"must be below bore_diameter ({fmt(self.bore_diameter)})", s("axle_diameter"))
-        if self.depth >= R:
-            raise ParameterError("depth", fmt(self.depth),
-                                 f"must be below the disk radius ({fmt(R)})", s("depth"))
-        if self.bolt_hole_diameter > min(self.bolt_spacing_x, self.bolt_spacing_y) - w:
-            raise ParameterError("bolt_hole_diameter", fmt(self.bolt_hole_diameter),
-                                 f"must leave {fmt(w)} between the holes: at most "
-                                 f"{fmt(min(self.bolt_spacing_x, self.bolt_spacing_y) - w)}", s("bolt_hole_diameter"))
-        if self.bolt_spacing_y + self.bolt_hole_diameter > self.flange_width - 2 * w:
-            raise ParameterError("bolt_spacing_y", fmt(self.bolt_spacing_y),
-                                 f"holes must lie inside the flange, {fmt(w)} from its edges: at most "
-                                 f"{fmt(self.flange_width - self.bolt_hole_diameter - 2 * w)}", s("bolt_spacing_y"))
+        for rel in RELATIONS:
+            if not rel.holds(self, min):
+                values = {k: fmt(v) for k, v in self.values().items()}
+                raise ParameterError(rel.parameter, values[rel.parameter],
+                                     rel.message.format(bound=fmt(rel.bound(self, min)), w=fmt(MIN_WALL_MM),
+                                                        **values),
+                                     self.sources.get(rel.parameter))
 
     # --- convenience
     @property

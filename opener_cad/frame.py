@@ -21,6 +21,7 @@ designs is one call.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -203,40 +204,100 @@ class OpenerFrame:
         return p if side == "left" else p @ MIRROR_Y
 
 
+def plate_circles(d) -> tuple[tuple, tuple, tuple]:
+    """(radius, axial offset) of the circles whose convex hull is the disk plate: (R, 0), (R, e), (R - w, t).
+
+    ``d`` is a :class:`Design` or arrays of designs (any object with the parameters as attributes).
+    Without a bevel (w = 0) the middle circle lies on the rim cylinder between the other two, so the
+    same three circles describe both cases.
+    """
+    R = d.disk_diameter / 2
+    return ((R, 0.0), (R, d.disk_edge_thickness), (R - d.disk_bevel_width, d.disk_thickness))
+
+
 def disk_outline_circles(design: Design) -> tuple[DiskCircle, ...]:
-    R, t = design.radius, design.disk_thickness
+    """The circles of :func:`plate_circles`, without the middle one where there is no bevel."""
+    circles = plate_circles(design)
     if design.disk_bevel_width <= 0:
-        return (DiskCircle(R, 0.0), DiskCircle(R, t))
-    return (DiskCircle(R, 0.0), DiskCircle(R, design.disk_edge_thickness),
-            DiskCircle(R - design.disk_bevel_width, t))
+        circles = (circles[0], circles[2])
+    return tuple(DiskCircle(float(r), float(a)) for r, a in circles)
+
+
+def disk_profile(d) -> list[tuple]:
+    """Half-section of the disk and hub in the disk-local frame: (radius, axial offset) in mm, a closed polygon.
+
+    Axial offset 0 is the inner face (flat out to the rim, radius R); the bevel is ground on the
+    outer face, leaving a land of ``disk_edge_thickness`` at the rim; the hub stands ``hub_length``
+    proud of the outer face; the bore runs through. Without a bevel the corners (R, e) and (R, t)
+    lie on one line with (R, 0). ``d`` as for :func:`plate_circles`.
+    """
+    R, t = d.disk_diameter / 2, d.disk_thickness
+    rb, rh = d.bore_diameter / 2, d.hub_diameter / 2
+    top = t + d.hub_length
+    return [(rb, 0.0), (R, 0.0), (R, d.disk_edge_thickness), (R - d.disk_bevel_width, t),
+            (rh, t), (rh, top), (rb, top)]
+
+
+@dataclass(frozen=True)
+class FrameArrays:
+    """The placed frame of one design or of arrays of designs; vectors as tuples (x, y, z) of arrays, mm."""
+
+    normal: tuple  # outward unit normal of the left disk
+    centre: tuple  # its inner-face centre
+    m: tuple  # the convergence point (y = 0)
+    axle: tuple  # where both disk axes cross y = 0
+    lowest_z: np.ndarray  # lowest point of the disk solids (= -h)
+    top_z: np.ndarray  # highest point of the disk solids
+    sin_half: np.ndarray  # sin(phi/2)
+    cos_half: np.ndarray
+    sin_beta: np.ndarray
+    cos_beta: np.ndarray
+
+
+def frame_arrays(d) -> FrameArrays:
+    """The frame of docs/frame.md, steps 1-4, in closed form for one design or arrays of designs.
+
+    With t = phi/2, the left disk's outward normal is n = (sin b sin t, cos t, -cos b sin t) (the
+    turn by t about the hinge (m, u) of ``e_y``); before the final move its inner-face centre is
+    R((1 - cos t) sin b, sin t, -(1 - cos t) cos b) and m is R(sin b, 0, -cos b); the move puts the
+    centres at x = 0 and the lowest point of the disk solid (the lowest of the circles of
+    :func:`plate_circles`) at z = -h. Both axes cross y = 0 at the axle point.
+    """
+    R = d.disk_diameter / 2
+    th = np.radians(d.disk_angle) / 2
+    b = np.radians(d.convergence_angle)
+    st, ct, sb, cb = np.sin(th), np.cos(th), np.sin(b), np.cos(b)
+    nx, ny, nz = sb * st, ct, -cb * st
+    tilt = np.sqrt(np.maximum(1.0 - nz * nz, 0.0))
+    one_c = R * (1 - ct)
+    c0x, c0y, c0z = one_c * sb, R * st, -one_c * cb
+    circles = plate_circles(d)
+    low = functools.reduce(np.minimum, [a * nz - r * tilt for r, a in circles])
+    high = functools.reduce(np.maximum, [a * nz + r * tilt for r, a in circles])
+    cz = -d.depth - low
+    mx, mz = R * sb - c0x, -R * cb + (cz - c0z)
+    k = c0y / ny
+    zero = np.zeros_like(cz)
+    return FrameArrays(normal=(nx, ny, nz), centre=(zero, c0y, cz), m=(mx, zero, mz),
+                       axle=(-k * nx, zero, cz - k * nz), lowest_z=cz + low, top_z=cz + high,
+                       sin_half=st, cos_half=ct, sin_beta=sb, cos_beta=cb)
 
 
 def opener_frame(design: Design) -> OpenerFrame:
-    """The closed-form frame of ``design`` (docs/frame.md, construction steps 1-4)."""
-    R = design.radius
-    th = np.radians(design.disk_angle) / 2
+    """The closed-form frame of ``design`` (docs/frame.md, construction steps 1-4; :func:`frame_arrays`)."""
+    f = frame_arrays(design)
     b = np.radians(design.convergence_angle)
     u = np.array([np.cos(b), 0.0, np.sin(b)])
-    # step 1-3 with O at the origin: m and the rotation that keeps the body on +y
-    m0 = R * np.array([np.sin(b), 0.0, -np.cos(b)])
-    rot = rotation_about_axis(u, -th)
-    centre0 = m0 + rot @ (-m0)
-    n = rot @ np.array([0.0, 1.0, 0.0])
-    # local axes of the flat disk before turning: x' = +x (forward), z' = +y (outward), y' = z' x x' = -z
+    # the turn by phi/2 about the hinge (m, u) that keeps the body on +y; its image of e_y is f.normal.
+    # Local axes of the flat disk before turning: x' = +x (forward), z' = +y (outward), y' = z' x x' = -z
+    rot = rotation_about_axis(u, -np.radians(design.disk_angle) / 2)
     local_to_world = rot @ np.column_stack([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
-    # step 4: lowest point of the solid at z = -h, centres at x = 0
-    sin_tilt = np.sqrt(max(1.0 - n[2] ** 2, 0.0))
-    lowest_rel = min(c.a * n[2] - c.r * sin_tilt for c in disk_outline_circles(design))
-    shift = np.array([-centre0[0], 0.0, -design.depth - (centre0[2] + lowest_rel)])
-    centre = centre0 + shift
-    m = m0 + shift
-    top_rel = max(c.a * n[2] + c.r * sin_tilt for c in disk_outline_circles(design))
-    # both axes (the lines through the centres along the normals) cross y = 0 at one point
-    axle_point = centre - (centre[1] / n[1]) * n
+    vec = lambda v: np.array([float(c) for c in v])  # noqa: E731
+    centre, n = vec(f.centre), vec(f.normal)
     return OpenerFrame(
-        design=design, m=m, hinge_direction=u,
+        design=design, m=vec(f.m), hinge_direction=u,
         centre_left=centre, centre_right=centre @ MIRROR_Y,
         normal_left=n, normal_right=n @ MIRROR_Y,
-        rotation_left=local_to_world, axle_point=axle_point,
-        lowest_z=float(centre[2] + lowest_rel), top_z=float(centre[2] + top_rel),
+        rotation_left=local_to_world, axle_point=vec(f.axle),
+        lowest_z=float(f.lowest_z), top_z=float(f.top_z),
     )

@@ -12,6 +12,7 @@ mm; the plate spans y in [-thickness/2, +thickness/2].
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,11 +52,70 @@ class Layout:
         return self.frame.design
 
 
+#: How far each stub axle stands out beyond its hub, mm.
+AXLE_PROUD_MM = 5.0
+
+# --- the numbers of the layout, for one design or arrays of designs ----------------------------------
+# ``d`` is a Design or arrays of designs (the parameters as attributes), the frame's figures floats or
+# arrays; the closed forms over many designs (opener_cad/closed_forms.py) use the same functions.
+
+
+def flange_bottom_z(d, top_z):
+    """The flange's underside: ``flange_clearance`` above the disks' highest point ``top_z``."""
+    return top_z + d.flange_clearance
+
+
+def seed_outlet_z(d):
+    """The seed baffle's outlet: ``seed_baffle_outlet_height`` above the furrow bottom z = -h."""
+    return -d.depth + d.seed_baffle_outlet_height
+
+
+def soil_baffle_bottom_z(d, m_z):
+    """The soil baffle's lower edge: ``soil_baffle_lift`` above the convergence point."""
+    return m_z + d.soil_baffle_lift
+
+
+def seed_baffle_corners(d, axle_x, flange_bottom) -> tuple:
+    """The seed baffle's (x, z) outline, counter-clockwise: behind the bracket's round end about the axle
+    point, from the flange down to the outlet."""
+    rear = axle_x - d.bracket_boss_diameter / 2
+    outlet = seed_outlet_z(d)
+    return ((rear, outlet), (rear, flange_bottom), (rear - d.seed_baffle_top_length, flange_bottom),
+            (rear - d.seed_baffle_outlet_length, outlet))
+
+
+def fits_under_flange(d, top_z, m_z) -> tuple:
+    """(outlet, soil baffle): whether the seed outlet and the soil baffle's lower edge lie at least
+    MIN_WALL_MM below the flange (the two checks of :func:`opener_layout`)."""
+    limit = flange_bottom_z(d, top_z) - MIN_WALL_MM
+    return seed_outlet_z(d) < limit, soil_baffle_bottom_z(d, m_z) < limit
+
+
+def front_x(centre_x, n_x, circles):
+    """Foremost x of a disk solid: its centre's x plus the most any outline circle reaches along +x."""
+    cos_n = np.sqrt(np.maximum(1.0 - n_x * n_x, 0.0))
+    return centre_x + functools.reduce(np.maximum, [a * n_x + r * cos_n for r, a in circles])
+
+
+def flange_span(d, x0, x1) -> tuple:
+    """(rear, front) x of the flange: over both baffles and the bracket (``x0`` to ``x1``), lengthened
+    about its middle where the bolt pattern needs more."""
+    need = d.bolt_spacing_x + 2 * 1.5 * d.bolt_hole_diameter
+    grow = np.maximum(need - (x1 - x0), 0.0) / 2
+    return x0 - grow, x1 + grow
+
+
+def axle_length(d, centre, axle_point):
+    """From the axle point along the disk's normal to the axle's outer end: through the disk and its hub,
+    AXLE_PROUD_MM proud of the hub."""
+    dist = np.sqrt(sum((c - a) ** 2 for c, a in zip(centre, axle_point)))
+    return dist + d.disk_thickness + d.hub_length + AXLE_PROUD_MM
+
+
 def disk_front_x(frame: OpenerFrame) -> float:
     """Foremost x of the disk solids (max over the outline circles)."""
-    n = frame.normal_left
-    cos_n = np.sqrt(max(1.0 - n[0] ** 2, 0.0))
-    return float(frame.centre_left[0] + max(c.a * n[0] + c.r * cos_n for c in frame.disk_circles()))
+    return float(front_x(frame.centre_left[0], frame.normal_left[0],
+                         [(c.r, c.a) for c in frame.disk_circles()]))
 
 
 def opener_layout(design: Design, frame: OpenerFrame | None = None) -> Layout:
@@ -66,43 +126,36 @@ def opener_layout(design: Design, frame: OpenerFrame | None = None) -> Layout:
     rb = d.bracket_boss_diameter / 2
     rear_x = ax - rb
     front_x_bracket = ax + rb
-    flange_bottom = f.top_z + d.flange_clearance
+    flange_bottom = flange_bottom_z(d, f.top_z)
     flange_top = flange_bottom + d.flange_thickness
+    outlet_fits, soil_fits = fits_under_flange(d, f.top_z, float(f.m[2]))
 
     # seed baffle: behind the bracket, from the flange down to its outlet
-    outlet_z = -d.depth + d.seed_baffle_outlet_height
-    if outlet_z >= flange_bottom - MIN_WALL_MM:
+    outlet_z = seed_outlet_z(d)
+    if not outlet_fits:
         raise ParameterError("seed_baffle_outlet_height", format_quantity(d.seed_baffle_outlet_height, "length"),
                              f"the outlet must lie below the flange: under "
                              f"{format_quantity(flange_bottom - MIN_WALL_MM + d.depth, 'length')} for this design",
                              d.sources.get("seed_baffle_outlet_height"))
-    seed = ((rear_x, outlet_z), (rear_x, flange_bottom),
-            (rear_x - d.seed_baffle_top_length, flange_bottom),
-            (rear_x - d.seed_baffle_outlet_length, outlet_z))
+    seed = seed_baffle_corners(d, ax, flange_bottom)
 
     # soil baffle: ahead of the rims, from just above m up to the flange
     fx = disk_front_x(f)
     soil_x1 = fx + d.soil_baffle_clearance + d.soil_baffle_width
-    soil_box = (front_x_bracket, soil_x1, float(f.m[2]) + d.soil_baffle_lift, flange_bottom)
-    if soil_box[2] >= flange_bottom - MIN_WALL_MM:
+    soil_box = (front_x_bracket, soil_x1, soil_baffle_bottom_z(d, float(f.m[2])), flange_bottom)
+    if not soil_fits:
         raise ParameterError("soil_baffle_lift", format_quantity(d.soil_baffle_lift, "length"),
                              f"the soil baffle's lower edge must lie below the flange: under "
                              f"{format_quantity(flange_bottom - MIN_WALL_MM - float(f.m[2]), 'length')} for this design",
                              d.sources.get("soil_baffle_lift"))
 
     # flange: covers both baffles and the bracket, at least as long as the bolt pattern needs
-    margin = 1.5 * d.bolt_hole_diameter
-    x0, x1 = rear_x - d.seed_baffle_top_length, soil_x1
-    need = d.bolt_spacing_x + 2 * margin
-    if x1 - x0 < need:
-        mid = (x0 + x1) / 2
-        x0, x1 = mid - need / 2, mid + need / 2
+    x0, x1 = flange_span(d, rear_x - d.seed_baffle_top_length, soil_x1)
     mid = (x0 + x1) / 2
     holes = tuple((mid + sx * d.bolt_spacing_x / 2, sy * d.bolt_spacing_y / 2)
                   for sx in (-1, 1) for sy in (-1, 1))
 
-    # axle: from the axle point through the disk and its hub, 5 mm proud of the hub
-    axle_len = float(np.linalg.norm(f.centre_left - f.axle_point)) + d.disk_thickness + d.hub_length + 5.0
+    axle_len = float(axle_length(d, f.centre_left, f.axle_point))
     return Layout(
         frame=f, front_x=fx,
         boss_centre_xz=(float(ax), float(az)), boss_radius=rb,

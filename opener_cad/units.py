@@ -1,7 +1,8 @@
 """Quantities at the boundary: the kinds of quantity, one pint registry, one parser, one formatter.
 
 Inside the program every length is a float in millimetres and every angle a
-float in degrees (areas in mm^2, volumes in mm^3). Text from a person ("344 mm",
+float in degrees (areas in mm^2, volumes in mm^3); the soil's constants and the
+force model's speeds are in SI (Pa, kg/m^3, m/s). Text from a person ("344 mm",
 "13.5 in", "0.22 rad", "1 cm^3") is read here, once, by :func:`to_internal`;
 :func:`parse_quantity` is the same with the error naming a parameter. Values go
 back to people through :func:`format_quantity`. The units of the files the
@@ -34,6 +35,10 @@ KINDS: dict[str, Kind] = {
     "volume": Kind("mm^3", "millimeter ** 3", "[length] ** 3", "a volume such as '0 mm^3'"),
     "count": Kind("", "", "", "a whole number such as '0' or '200000'"),
     "ratio": Kind("", "", "", "a plain number such as '2.5'"),
+    "pressure": Kind("Pa", "pascal", "[mass] / [length] / [time] ** 2", "a pressure such as '15 kPa'"),
+    "density": Kind("kg/m^3", "kilogram / meter ** 3", "[mass] / [length] ** 3",
+                    "a density such as '1450 kg/m^3' or '1.45 g/cm^3'"),
+    "speed": Kind("m/s", "meter / second", "[length] / [time]", "a speed such as '1.5 m/s' or '5.4 km/h'"),
 }
 
 #: The units pint treats as dimensionless that are angles (pint has no angle dimension).
@@ -73,7 +78,15 @@ def registry():
 
 
 _NUMBER_FIRST = re.compile(r"^\s*[+-]?(\d|\.\d)")
-_IN_UNIT = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za-z^0-9]+)\s*$")
+_IN_UNIT = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za-z^0-9/]+)\s*$")
+
+#: Other spellings the fast path reads, by kind: the unit and its exact factor to the internal unit
+#: (decimal prefixes of the soil files' units; pint reads every other unit).
+FAST_UNITS: dict[str, dict[str, float]] = {
+    "pressure": {"kPa": 1e3, "MPa": 1e6},
+    "density": {"g/cm^3": 1e3},
+    "speed": {"km/h": 1 / 3.6},
+}
 
 
 def in_internal_unit(text: str, unit: str) -> float | None:
@@ -86,6 +99,14 @@ def in_internal_unit(text: str, unit: str) -> float | None:
     if match and match.group(2) == unit:
         return float(match.group(1))
     return None
+
+
+def _in_fast_unit(text: str, kind: str) -> float | None:
+    """The value of ``text`` in the internal unit of ``kind`` where it is written in one of
+    :data:`FAST_UNITS`, else None."""
+    match = _IN_UNIT.match(text)
+    factor = FAST_UNITS.get(kind, {}).get(match.group(2)) if match else None
+    return float(match.group(1)) * factor if factor is not None else None
 
 
 def to_internal(text: object, kind: str, bare_number: bool = True) -> float:
@@ -116,6 +137,8 @@ def to_internal(text: object, kind: str, bare_number: bool = True) -> float:
     if not spec.unit:
         raise QuantityError(f"'{s}': a {kind} is a plain number, expected {spec.example}")
     fast = in_internal_unit(s, spec.unit)
+    if fast is None:
+        fast = _in_fast_unit(s, kind)
     if fast is not None:
         return _finite(fast, spec)
     if not _NUMBER_FIRST.match(s):

@@ -17,14 +17,16 @@ PACKAGE = Path(__file__).resolve().parents[1] / "opener_cad"
 #: Bottom first; a module may import from its own layer and the layers below it.
 LAYERS = (
     ("base", ("opener_cad", "opener_cad.errors", "opener_cad.units", "opener_cad.tolerances",
-              "opener_cad.materials", "opener_cad.tomlfile")),
-    ("model", ("opener_cad.design", "opener_cad.frame", "opener_cad.layout")),
+              "opener_cad.materials", "opener_cad.tomlfile", "opener_cad.soil")),
+    ("model", ("opener_cad.design", "opener_cad.frame", "opener_cad.layout", "opener_cad.design_arrays",
+               "opener_cad.closed_forms")),
     ("kernel", ("opener_cad.parts", "opener_cad.mesh", "opener_cad.furrow", "opener_cad.plots",
                 "opener_cad.exporters")),
     ("build", ("opener_cad.build",)),
-    ("analysis", ("opener_cad.rules", "opener_cad.dem", "opener_cad.report", "opener_cad.review")),
+    ("analysis", ("opener_cad.rules", "opener_cad.dem", "opener_cad.report", "opener_cad.review",
+                  "opener_cad.forces")),
     ("orchestration", ("opener_cad.pipeline",)),
-    ("study", ("opener_cad.doe",)),
+    ("study", ("opener_cad.doe", "opener_cad.space")),
     ("cli", ("opener_cad.cli",)),
 )
 
@@ -137,7 +139,7 @@ def _top(module: str) -> str:
 
 
 @pytest.mark.parametrize("module", sorted(m for m in MODULES if _top(m) in ("build", "mesh", "parts", "frame",
-                                                                          "layout")))
+                                                                          "layout", "design_arrays", "closed_forms")))
 def test_the_build_and_its_layers_import_nothing_from_rules_dem_or_cli(module):
     forbidden = sorted(n for n in GRAPH[module] if _top(n) in ("rules", "dem", "cli", "report", "pipeline"))
     assert not forbidden, f"{module} imports {forbidden}"

@@ -53,3 +53,16 @@ def test_fast_path_leaves_other_units_to_pint():
     assert in_internal_unit("1.6 in", "mm") is None
     assert in_internal_unit("1.6 mm mm", "mm") is None
     assert in_internal_unit("mm", "mm") is None
+
+
+@pytest.mark.parametrize("kind", ["pressure", "density", "speed"])
+def test_fast_path_for_the_soil_units_agrees_with_pint(kind):
+    """Each spelling of FAST_UNITS (and the internal unit itself) reads as pint reads it."""
+    from opener_cad.units import FAST_UNITS, KINDS, registry, to_internal
+
+    for unit in [KINDS[kind].unit, *FAST_UNITS[kind]]:
+        text = f"12.5 {unit}"
+        slow = registry().Quantity(text.replace("^", "**")).to(KINDS[kind].pint_unit).magnitude
+        assert to_internal(text, kind) == pytest.approx(slow, rel=1e-15), text
+    with pytest.raises(Exception):
+        to_internal("12.5 kg", kind)

@@ -64,6 +64,9 @@ FormatOption = Annotated[str, typer.Option("--format", help="text, json or md (M
 ForceOption = Annotated[bool, typer.Option("--force", help="replace an existing output")]
 OutFolderOption = Annotated[Optional[Path], typer.Option("--out", help="output folder [default outputs/<name>]")]
 UnitsOption = Annotated[str, typer.Option("--units", help="units of the STL and OBJ files: mm or m")]
+SoilOption = Annotated[Optional[str], typer.Option(
+    "--soil", help="soil file: a TOML file, or the name of a soil in soils/ [default: soils/default.toml]",
+    metavar="SOIL", show_default=False)]
 RulesOption = Annotated[Optional[str], typer.Option(
     "--rules", help="rule deck: a TOML file, or the name of a deck in rules/ [default: rules/default.toml]",
     metavar="DECK", show_default=False)]

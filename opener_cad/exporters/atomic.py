@@ -62,14 +62,33 @@ def write_text_atomic(path: Path, text: str) -> None:
     write_bytes_atomic(path, text.encode("utf-8"))
 
 
-def write_output_file(path: Path, text: str, force: bool = False) -> None:
-    """One output file a person asked for (``--out FILE``): refused if it exists unless ``force``,
-    refused if it is a folder; its folder is made if needed. Errors are :class:`OutputError`."""
+def check_output_file(path: Path, force: bool = False) -> None:
+    """Refuse an output file before any expensive work: it exists (unless ``force``), it is a folder, or
+    the nearest existing folder above it cannot be written."""
     path = Path(path)
     if path.exists() and not force:
         raise OutputExistsError(str(path))
     if path.is_dir():
         raise OutputError(str(path), "it is a folder, not a file")
+    _check_parent_writable(path)
+
+
+def _check_parent_writable(path: Path) -> None:
+    """Refuse ``path`` when the nearest existing folder above it is not a folder or cannot be written."""
+    probe = path.parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputError(str(path), f"{probe} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputError(str(path), f"no permission to write in {probe}")
+
+
+def write_output_file(path: Path, text: str, force: bool = False) -> None:
+    """One output file a person asked for (``--out FILE``): refused as :func:`check_output_file` says;
+    its folder is made if needed. Errors are :class:`OutputError`."""
+    path = Path(path)
+    check_output_file(path, force)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomic(path, text)
@@ -109,14 +128,7 @@ def check_writable_target(out_dir: Path, force: bool) -> None:
         raise OutputExistsError(str(out_dir))
     if out_dir.exists() and not out_dir.is_dir():
         raise OutputError(str(out_dir), "it is a file, not a folder")
-    parent = out_dir.parent
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise OutputError(str(out_dir), f"{probe} is not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise OutputError(str(out_dir), f"no permission to write in {probe}")
+    _check_parent_writable(out_dir)
 
 
 @contextlib.contextmanager

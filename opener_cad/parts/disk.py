@@ -6,25 +6,16 @@ import cadquery as cq
 
 from ..design import Design
 from ..frame import OpenerFrame
+from ..frame import disk_profile as frame_disk_profile
 from ._kernel import location_from, single_solid
 
 
 def disk_profile(design: Design) -> list[tuple[float, float]]:
-    """Half-section of the disk and hub in the disk-local frame: (radius, axial offset) in mm.
-
-    Axial offset 0 is the inner face (flat out to the rim, radius R); the bevel is
-    ground on the outer face, leaving a land of ``disk_edge_thickness`` at the rim;
-    the hub stands ``hub_length`` proud of the outer face; the bore runs through.
-    """
-    R, t = design.radius, design.disk_thickness
-    rb, rh = design.bore_diameter / 2, design.hub_diameter / 2
-    top = t + design.hub_length
-    pts = [(rb, 0.0), (R, 0.0)]
-    if design.disk_bevel_width > 0:
-        pts += [(R, design.disk_edge_thickness), (R - design.disk_bevel_width, t)]
-    else:
-        pts += [(R, t)]
-    pts += [(rh, t), (rh, top), (rb, top)]
+    """The half-section of :func:`opener_cad.frame.disk_profile` as floats, without the corner (R, e)
+    where there is no bevel (it would lie on the rim between (R, 0) and (R, t) and split its edge)."""
+    pts = [(float(r), float(a)) for r, a in frame_disk_profile(design)]
+    if design.disk_bevel_width <= 0:
+        del pts[2]
     return pts
 
 

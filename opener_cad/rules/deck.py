@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import RuleDeckError, did_you_mean
+from ..tomlfile import TomlLines
 from .catalogue import MEASURE_BY_KEY
 from ..units import QuantityError, format_quantity, to_internal
 
@@ -103,49 +104,19 @@ class Deck:
 
 
 # ----------------------------------------------------------------------------
-# locating lines: tomllib gives none, so a light scan of the text finds them
+# locating lines
 
-class _Lines:
-    """Line numbers of table headers and keys in a TOML text (simple, one key per line)."""
-
-    _header = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
-    _key = re.compile(r"^\s*(\"[^\"]*\"|'[^']*'|[A-Za-z0-9_\-]+)\s*=")
-
-    def __init__(self, text: str):
-        self.keys: dict[tuple, int] = {}
-        self.headers: dict[tuple, int] = {}
-        section: tuple = ()
-        rule_index = -1
-        for n, line in enumerate(text.splitlines(), start=1):
-            h = self._header.match(line)
-            if h:
-                name = h.group(2)
-                if h.group(1) == "[[" and name == "rule":
-                    rule_index += 1
-                    section = ("rule", rule_index)
-                elif name.startswith("override"):
-                    rest = name[len("override"):].strip().lstrip(".").strip()
-                    section = ("override", rest.strip("\"'"))
-                else:
-                    section = ("table", name)
-                self.headers.setdefault(section, n)
-                continue
-            k = self._key.match(line)
-            if k:
-                self.keys.setdefault(section + (k.group(1).strip("\"'"),), n)
+class _Lines(TomlLines):
+    """The lines of a deck's keys: top-level keys, the rules ([[rule]]) and the overrides."""
 
     def rule(self, index: int, key: str | None = None) -> int | None:
-        if key is not None and ("rule", index, key) in self.keys:
-            return self.keys[("rule", index, key)]
-        return self.headers.get(("rule", index))
+        return self.line(("rule",), key, index)
 
     def override(self, rule_id: str, key: str | None = None) -> int | None:
-        if key is not None and ("override", rule_id, key) in self.keys:
-            return self.keys[("override", rule_id, key)]
-        return self.headers.get(("override", rule_id))
+        return self.line(("override", rule_id), key)
 
     def top(self, key: str) -> int | None:
-        return self.keys.get((key,))
+        return self.keys.get(((), None, key))
 
 
 # ----------------------------------------------------------------------------
@@ -184,7 +155,7 @@ def _load(path: Path, seen: tuple[str, ...]) -> Deck:
     for k in data:
         if k not in TOP_KEYS:
             err(f"unknown key '{k}'{did_you_mean(k, TOP_KEYS)}; allowed are {', '.join(TOP_KEYS)}",
-                lines.top(k) or lines.headers.get(("table", k)))
+                lines.top(k) or lines.line((k,)))
     fmt = data.get("format")
     if fmt is None:
         err(f"missing 'format = {FORMAT_VERSION}' (the version of the deck grammar)", 1)
@@ -226,8 +197,7 @@ def _load(path: Path, seen: tuple[str, ...]) -> Deck:
     for rule_id, changes in overrides.items():
         line = lines.override(rule_id)
         if rule_id not in base_ids and isinstance(changes, dict) and any(isinstance(v, dict) for v in changes.values()):
-            line = next((n for (kind, name), n in lines.headers.items()
-                         if kind == "override" and name.startswith(rule_id)), None)
+            line = next((n for (name, _), n in lines.headers.items() if name[:2] == ("override", rule_id)), None)
             err(f"override.{rule_id}...: write the rule id in quotes, e.g. [override.\"furrow.kernel_width\"]", line)
         if rule_id not in base_ids:
             known = sorted(base_ids) if base_ids else []
