@@ -1,8 +1,8 @@
 """The work of one CLI command, stage by stage, in a fresh process: what bench_build and bench_check print.
 
-Run as ``python benchmarks/stages.py build OUT`` or ``python benchmarks/stages.py check``: it does
-what ``opener-cad build --out OUT`` (or ``opener-cad check``) does, with the same functions in the
-same order, but imports each library on its own first, so that every import and every stage is
+Run as ``python benchmarks/stages.py build OUT``, ``python benchmarks/stages.py check`` or
+``python benchmarks/stages.py map OUT``: it does what ``opener-cad build --out OUT`` (``opener-cad
+check``, the map of benchmarks/bench_space.py) does, with the same functions in the same order, but imports each library on its own first, so that every import and every stage is
 timed apart. It prints one JSON object: ``{"stages": [[name, wall s, cpu s], ...], "modules":
 [...]}``, the stages in order, and the top-level modules it has loaded (the benchmark checks that
 the real command loads the same ones).
@@ -32,7 +32,13 @@ LIBRARIES = {
     "build": ("typer", "numpy", "OCP", "cadquery", "scipy.spatial", "trimesh", "matplotlib.figure",
               "matplotlib.backends.backend_agg"),
     "check": ("typer", "numpy", "OCP", "cadquery", "scipy.spatial", "trimesh"),
+    "map": ("typer", "numpy", "matplotlib.figure", "matplotlib.backends.backend_agg", "contourpy"),
 }
+
+#: The map bench_space.py times: disk angle by disk diameter over the paper's ranges, 200 x 200 points,
+#: three seed-baffle thicknesses (the defaults of ``opener-cad map``).
+MAP_ARGS = ["map", "--x", "disk_angle", "--y", "disk_diameter", "--seed-baffle-thickness", "16,20,24",
+            "--resolution", "200"]
 
 
 def main() -> None:
@@ -44,6 +50,9 @@ def main() -> None:
         importlib.import_module(name)
         clock.lap(f"import {name}")
     import opener_cad.cli  # noqa: F401 - the CLI itself, as the command loads it
+
+    if command == "map":
+        return _map(clock, sys.argv[2])
     from opener_cad import pipeline
     from opener_cad.build import mesh_parts
     from opener_cad.design import Design
@@ -89,10 +98,50 @@ def main() -> None:
         report = build_report(result, checks, {"parts_stl": {n: f["stl"] for n, f in files.items()}})
         clock.lap("manifest and report")
         _export(clock, pipeline, result, files, manifest, report, sys.argv[2])
+    _done(clock)
+
+
+def _done(clock) -> None:
     loaded = sorted({m.split(".")[0] for m in sys.modules})
     print(json.dumps({"stages": clock.stages, "modules": loaded}))
     sys.stdout.flush()
     os._exit(0)  # as opener_cad.cli.main ends: no teardown of the CAD kernel's libraries
+
+
+def _map(clock, out: str) -> None:
+    """opener_cad.space.jobs.map_job, step by step (MAP_ARGS)."""
+    from pathlib import Path
+
+    from opener_cad.exporters.atomic import staged_folder, write_text_atomic
+    from opener_cad.exporters.png import write_png
+    from opener_cad.exporters.tables import PNG_COMPRESS_LEVEL
+    from opener_cad.space import jobs
+    from opener_cad.space.figures import map_figures
+
+    clock.lap("import opener_cad")
+    inputs = jobs.map_inputs("disk_angle", "disk_diameter", thickness="16,20,24", resolution=200, out=out)
+    clock.lap("inputs: deck, soil, ranges")
+    grid = jobs.compute_map(inputs)
+    clock.lap("grid: closed forms and verdicts")
+    summary = jobs.map_summary(inputs, grid)
+    csv_text = jobs.map_csv(grid)
+    clock.lap("grid.csv text")
+    json_text = jobs.map_json(grid, summary)
+    clock.lap("grid.json text")
+    pictures = map_figures(grid)
+    with staged_folder(Path(out)) as stage:
+        stem, fig = next(pictures)
+        clock.lap("figure: boundaries and artists")
+        write_png(stage / f"{stem}.png", fig, compress_level=PNG_COMPRESS_LEVEL)
+        clock.lap("draw and write the first PNG")
+        for stem, fig in pictures:
+            write_png(stage / f"{stem}.png", fig, compress_level=PNG_COMPRESS_LEVEL)
+        clock.lap("draw and write the other PNGs")
+        write_text_atomic(stage / "grid.csv", csv_text)
+        write_text_atomic(stage / "grid.json", json_text)
+        clock.lap("write grid.csv, grid.json")
+    clock.lap("publish the folder")
+    _done(clock)
 
 
 def _export(clock, pipeline, result, files, manifest, report, out: str) -> None:
