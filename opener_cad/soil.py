@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from .errors import InputFileError, did_you_mean
+from .tomlfile import shipped_folder
 from .units import KINDS, QuantityError, to_internal
 
 FORMAT_VERSION = 1
@@ -91,17 +92,8 @@ class Soil:
         return {"name": self.name, "path": self.path, "sha256": self.sha256}
 
 
-def _soil_dir() -> Path:
-    """soils/ at the top of a source checkout; in an installed copy, the package data opener_cad.soils."""
-    package = Path(__file__).resolve().parent  # opener_cad/
-    checkout = package.parent / "soils"
-    if (checkout / "default.toml").is_file():
-        return checkout
-    return package / "soils"  # where setuptools installs soils/ (pyproject.toml, [tool.setuptools.package-dir])
-
-
 #: The folder of the soils shipped with opener-cad (soils/ at the top of the repository).
-SOIL_DIR = _soil_dir()
+SOIL_DIR = shipped_folder("soils", "soils")
 DEFAULT_SOIL = "default"
 
 

@@ -77,3 +77,14 @@ class TomlLines:
         if key is not None and (table, index, key) in self.keys:
             return self.keys[(table, index, key)]
         return self.headers.get((table, index))
+
+
+def shipped_folder(checkout: str, installed: str) -> Path:
+    """A folder of the TOML files opener-cad ships (its ``default.toml`` the marker): ``checkout`` at the top
+    of a source checkout (``rules``, ``soils``), else ``opener_cad/<installed>``, where setuptools installs
+    it as package data (pyproject.toml, ``[tool.setuptools.package-dir]``)."""
+    package = Path(__file__).resolve().parent  # opener_cad/
+    folder = package.parent / checkout
+    if (folder / "default.toml").is_file():
+        return folder
+    return package / installed

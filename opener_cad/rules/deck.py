@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import RuleDeckError, did_you_mean
-from ..tomlfile import TomlLines
+from ..tomlfile import TomlLines, shipped_folder
 from .catalogue import MEASURE_BY_KEY
 from ..units import QuantityError, format_quantity, to_internal
 
@@ -41,17 +41,8 @@ OVERRIDE_KEYS = ("title", "min", "max", "severity", "source", "rationale", "enab
 TOP_KEYS = ("format", "name", "extends", "disable", "rule", "override", "description")
 ID_PATTERN = re.compile(r"[a-z0-9][a-z0-9_.\-]{0,79}")
 
-def _deck_dir() -> Path:
-    """rules/ at the top of a source checkout; in an installed copy, the package data opener_cad.decks."""
-    package = Path(__file__).resolve().parents[1]  # opener_cad/
-    checkout = package.parent / "rules"
-    if (checkout / "default.toml").is_file():
-        return checkout
-    return package / "decks"  # where setuptools installs rules/ (pyproject.toml, [tool.setuptools.package-dir])
-
-
 #: The folder of the decks shipped with opener-cad (rules/ at the top of the repository).
-DECK_DIR = _deck_dir()
+DECK_DIR = shipped_folder("rules", "decks")
 DEFAULT_DECK = "default"
 
 
