@@ -114,6 +114,20 @@ PARAMETERS: tuple[Param, ...] = (
 
 PARAMETER_BY_KEY: dict[str, Param] = {p.key: p for p in PARAMETERS}
 
+def unknown_parameter(key: str) -> str:
+    """The reason of every error about a parameter key that is not one, with the nearest keys."""
+    return f"unknown parameter{did_you_mean(key, PARAMETER_BY_KEY)}; 'opener-cad params' lists them"
+
+
+def parameter(key: str, option: str | None = None) -> Param:
+    """The parameter ``key``; an unknown key is a :class:`ParameterError` naming ``option`` (where the key was
+    given as an option's value, as in ``--x disk_angel``) or the key itself."""
+    p = PARAMETER_BY_KEY.get(key)
+    if p is None:
+        raise ParameterError(option or key, key if option else "", unknown_parameter(key))
+    return p
+
+
 #: The thinnest wall or web of material (mm) the relations between parameters may leave
 #: (see RELATIONS).
 MIN_WALL_MM = 1.0
@@ -297,8 +311,7 @@ def design_from_mapping(values: Mapping[str, Any], base: Design | None = None,
             continue
         param = PARAMETER_BY_KEY.get(key)
         if param is None:
-            raise ParameterError(key, raw, f"unknown parameter{did_you_mean(key, PARAMETER_BY_KEY)}; "
-                                 "'opener-cad params' lists them", source)
+            raise ParameterError(key, raw, unknown_parameter(key), source)
         changes[key] = parse_quantity(raw, param.kind, key)
         sources[key] = source
     if name is not None:

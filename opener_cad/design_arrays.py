@@ -18,8 +18,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .design import PARAMETER_BY_KEY, PARAMETERS, RELATIONS, Design
-from .errors import ParameterError, did_you_mean
+from .design import PARAMETERS, RELATIONS, Design, parameter
 
 
 @dataclass(frozen=True)
@@ -81,8 +80,7 @@ def design_arrays(values: Mapping[str, object] | None = None, base: Design | Non
     base = base or Design()
     values = dict(values or {})
     for key in values:
-        if key not in PARAMETER_BY_KEY:
-            raise ParameterError(key, "", f"unknown parameter{did_you_mean(key, PARAMETER_BY_KEY)}; 'opener-cad params' lists them")
+        parameter(key)
     arrays = {p.key: np.array(values.get(p.key, getattr(base, p.key)), dtype=float) for p in PARAMETERS}
     np.broadcast_shapes(*(a.shape for a in arrays.values()))  # a ValueError here is a caller's bug
     return DesignArrays(arrays)

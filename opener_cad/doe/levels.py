@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..design import FACTORS, PARAMETER_BY_KEY, Design, design_from_mapping
-from ..errors import ParameterError, did_you_mean
+from ..design import FACTORS, PARAMETER_BY_KEY, Design, design_from_mapping, unknown_parameter
+from ..errors import ParameterError
 from ..units import format_quantity, parse_quantity
 from .errors import LevelsFileError
 
@@ -179,7 +179,7 @@ def load_levels(path: str | Path) -> Levels:
 
 def _factor(path: str, key: str, spec: object) -> Factor:
     if key not in PARAMETER_BY_KEY:
-        raise LevelsFileError(path, f"unknown parameter{did_you_mean(key, PARAMETER_BY_KEY)}; 'opener-cad params' lists them", key)
+        raise LevelsFileError(path, unknown_parameter(key), key)
     param = PARAMETER_BY_KEY[key]
     if not isinstance(spec, dict):
         raise LevelsFileError(path, 'expected a table with levels = ["low", "centre", "high"]', key)

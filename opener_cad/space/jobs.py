@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..design import parameter
 from ..errors import ParameterError
 from . import ranges as rg
 
@@ -57,8 +58,8 @@ def map_inputs(x_key, y_key, at=(), thickness=None, rules=None, out=None, resolu
     from ..exporters.atomic import check_writable_target
     from .grid import check_resolution
 
-    rg.parameter(x_key, "--x")
-    rg.parameter(y_key, "--y")
+    parameter(x_key, "--x")
+    parameter(y_key, "--y")
     fixed = rg.parse_assignments(at)
     xr = rg.parse_range(x_key, x_range, "--x-range")
     yr = rg.parse_range(y_key, y_range, "--y-range")

@@ -5,8 +5,8 @@ Parsing of "key=value" and "low,high" with units happens here (pure; errors are 
 
 from __future__ import annotations
 
-from ..design import PARAMETER_BY_KEY
-from ..errors import ParameterError, did_you_mean
+from ..design import parameter
+from ..errors import ParameterError
 from ..units import format_quantity, parse_quantity
 
 #: The paper's ranges of its three factors (section "Structural design", Table 2) and the sowing
@@ -15,19 +15,12 @@ PAPER_RANGES = {"disk_diameter": (320.0, 400.0), "disk_angle": (10.0, 20.0), "co
                 "depth": (30.0, 50.0)}
 
 
-def parameter(key: str, option: str = "parameter"):
-    p = PARAMETER_BY_KEY.get(key)
-    if p is None:
-        raise ParameterError(option, key, f"unknown parameter{did_you_mean(key, PARAMETER_BY_KEY)}; 'opener-cad params' lists them")
-    return p
-
-
 def default_range(key: str) -> tuple[float, float]:
     """The paper's range for its factors; else half to one and a half times the default, within the
     allowed range."""
     if key in PAPER_RANGES:
         return PAPER_RANGES[key]
-    p = parameter(key)
+    p = parameter(key, "parameter")
     lo, hi = 0.5 * p.default, 1.5 * p.default
     if p.default == 0:
         lo, hi = p.low, min(p.high, p.low + 10.0)
