@@ -1,11 +1,11 @@
 # Two set-up commands: `make demo` builds the default design, `make test` runs the tests.
 # Each creates the virtual environment in .venv and installs what it needs first; the install is
-# made again whenever pyproject.toml or a file of the package or of rules/ changes.
+# made again whenever pyproject.toml or a file of the package, of rules/ or of soils/ changes.
 PYTHON ?= $(shell command -v python3.11 2>/dev/null || command -v python3)
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-SOURCES := $(shell find opener_cad rules -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
+SOURCES := $(shell find opener_cad rules soils -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
 .PHONY: demo test bench clean
 
@@ -31,6 +31,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_build.py
 	$(BIN)/python benchmarks/bench_check.py
+	$(BIN)/python benchmarks/bench_space.py
 
 clean:
 	rm -rf outputs/default

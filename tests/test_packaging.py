@@ -1,4 +1,5 @@
-"""The package metadata lists every subpackage and data folder, ships the rule decks, and builds without a warning."""
+"""The package metadata lists every subpackage and data folder, ships the rule decks and the soils, and builds
+without a warning."""
 
 import re
 import shutil
@@ -23,6 +24,9 @@ def test_every_subpackage_and_data_folder_is_listed_in_pyproject():
             if p.is_file() and p.suffix in (".csv", ".toml")}
     assert data <= listed, sorted(data - listed)
     assert CONFIG["package-dir"]["opener_cad.decks"] == "rules"
+    assert CONFIG["package-dir"]["opener_cad.soils"] == "soils"
+    assert "*.toml" in CONFIG["package-data"]["opener_cad.soils"]
+    assert (ROOT / "soils" / "default.toml").is_file()
     assert "*.toml" in CONFIG["package-data"]["opener_cad.decks"]
     assert "*.toml" in CONFIG["package-data"]["opener_cad.decks.examples"]
     assert (ROOT / "rules" / "default.toml").is_file()
@@ -35,7 +39,7 @@ def built(tmp_path_factory):
     src = tmp_path_factory.mktemp("src")
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(ROOT / name, src / name)
-    for name in ("opener_cad", "rules"):
+    for name in ("opener_cad", "rules", "soils"):
         shutil.copytree(ROOT / name, src / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     out = tmp_path_factory.mktemp("wheel")
     done = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-w", str(out), str(src)],
@@ -52,26 +56,29 @@ def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(built):
                 and not re.search(r"WARNING: Location '.*' is ignored", line)]
     assert not warnings, "\n".join(warnings)
     names = set(zipfile.ZipFile(wheel).namelist())
-    expected = {"opener_cad/decks/default.toml", "opener_cad/decks/examples/strict.toml",
+    expected = {"opener_cad/decks/default.toml", "opener_cad/decks/examples/strict.toml", "opener_cad/soils/default.toml",
                 "opener_cad/data/bbd_table3.csv", "opener_cad/cli/__main__.py", "opener_cad/mesh/remesh.py"}
     assert expected <= names, sorted(expected - names)
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "opener_cad").rglob("*.py")}
     assert modules <= names, sorted(modules - names)
 
 
-def test_an_installed_copy_finds_its_rule_decks_and_data(built, tmp_path):
-    """Installed from the wheel (no checkout beside it), the package reads the decks and Table 3 it ships."""
+def test_an_installed_copy_finds_its_rule_decks_soils_and_data(built, tmp_path):
+    """Installed from the wheel (no checkout beside it), the package reads the decks, the soils and Table 3 it
+    ships."""
     wheel, _ = built
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
                    check=True, capture_output=True)
     code = ("import opener_cad, sys; from opener_cad.rules import load_deck; from opener_cad.rules.deck import DECK_DIR;"
             "from opener_cad.doe.results import table3_path;"
+            "from opener_cad.soil import SOIL_DIR; from opener_cad.forces.model import mechanics; k = mechanics('default');"
             "print(opener_cad.__file__, DECK_DIR, len(load_deck().rules), len(load_deck(DECK_DIR / 'examples' / 'strict.toml').rules),"
-            " table3_path().is_file())")
+            " table3_path().is_file(), SOIL_DIR, k.soil.path, k.c)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path,
                           env={"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin"})
     assert done.returncode == 0, done.stderr
-    module, deck_dir, rules, strict, table3 = done.stdout.split()
+    module, deck_dir, rules, strict, table3, soil_dir, soil, cohesion = done.stdout.split()
     assert module.startswith(str(target)) and deck_dir.startswith(str(target))
     assert int(rules) >= 20 and int(strict) >= 20 and table3 == "True"
+    assert soil_dir.startswith(str(target)) and soil == f"{soil_dir}/default.toml" and float(cohesion) == 15000.0
