@@ -23,8 +23,8 @@ ADAPT = {("doe", "bbd"): ("--table-only",)}
 
 
 def _repository_path(arg: str) -> str:
-    """Paths into the repository (rules/..., opener_cad/...) are read from it, whatever the folder."""
-    return str(ROOT / arg) if arg.startswith(("rules/", "opener_cad/")) and (ROOT / arg).exists() else arg
+    """Paths into the repository (rules/..., soils/..., opener_cad/...) are read from it, whatever the folder."""
+    return str(ROOT / arg) if arg.startswith(("rules/", "soils/", "opener_cad/")) and (ROOT / arg).exists() else arg
 
 
 def _readme_wrote_what_it_says(folder):
@@ -54,9 +54,18 @@ def _review_page_wrote_what_it_says(folder):
     assert (folder / "study" / "review" / "index.html").is_file() and not (folder / "study" / "run_01").exists()
 
 
+def _space_page_wrote_what_it_says(folder):
+    for name in ("map", "map65", "map-strict", "map-thickness"):
+        files = {p.name for p in (folder / "outputs" / name).iterdir()}
+        assert {"clearance.png", "y1_analytic.png", "grid.csv", "grid.json"} <= files, name
+    data = json.loads((folder / "outputs" / "map65" / "grid.json").read_text())
+    assert data["fixed"] == {"convergence_angle": 65.0} and data["list"]["values"] == [18.0, 22.0]
+    assert (folder / "outputs" / "sweep.csv").read_text().count("\n") == 501
+
+
 #: What a page's commands must have written, checked after they ran.
 WROTE = {"README.md": _readme_wrote_what_it_says, "dem.md": _dem_page_wrote_what_it_says,
-         "review.md": _review_page_wrote_what_it_says}
+         "review.md": _review_page_wrote_what_it_says, "space.md": _space_page_wrote_what_it_says}
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
@@ -133,6 +142,68 @@ def test_the_study_page_quotes_the_programs_optimum():
     assert chosen in text
 
 
+def test_the_space_page_quotes_the_programs_figures():
+    """The default map's feasible shares, the clearance methods of the 300 designs of
+    tests/test_space_closed_forms.py, and the default design's closed-form furrow widths."""
+    from opener_cad import closed_forms as cf
+    from opener_cad.design import PARAMETERS, Design
+    from opener_cad.design_arrays import design_arrays
+    from opener_cad.space import jobs
+    from opener_cad.space.evaluate import figures_of
+
+    text = " ".join(page_text(ROOT / "docs" / "space.md").split())
+    grid = jobs.compute_map(jobs.map_inputs("disk_angle", "disk_diameter", out="unused"))
+    shares = [100 * float((grid.feasible[i] == 1).mean()) for i in range(3)]
+    assert (f"holds on {shares[0]:.1f} % of the paper's box for a 16 mm baffle, {shares[1]:.1f} % for 20 mm and "
+            f"{shares[2]:.1f} % for 24 mm") in text
+    import numpy as np
+
+    rng = np.random.default_rng(2024)  # as random_allowed(12000, 2024) of the test
+    vals = {p.key: rng.uniform(p.low, p.high, 12000) for p in PARAMETERS}
+    da = design_arrays(vals)
+    idx = np.nonzero(cf.buildable(da))[0][:300]
+    counts = np.bincount(cf.seed_baffle_clearance(design_arrays({k: v[idx] for k, v in vals.items()})).method,
+                         minlength=4)
+    assert "methods corner {}, rim {}, interference {}, unknown {}".format(*counts) in text
+    figs = figures_of(design_arrays(Design().values()))
+    assert f"{float(figs['furrow.surface_width']):.3f} against" in text
+    assert f"{float(figs['furrow.bottom_width']):.3f} against" in text
+
+
+def test_the_forces_page_quotes_the_programs_comparison_with_table3():
+    """Range, correlation and main effects of the analytic Y1 over Table 3's runs, and the components at the
+    paper's optimum, as docs/forces.md quotes them."""
+    import csv
+
+    import numpy as np
+
+    from opener_cad.design import Design
+    from opener_cad.design_arrays import design_arrays
+    from opener_cad.doe.results import table3_path
+    from opener_cad.forces.model import analytic_y1, force_report, mechanics
+
+    with open(table3_path(), newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    factors = {k: np.array([float(r[c]) for r in rows]) for k, c in
+               (("disk_diameter", "D_mm"), ("disk_angle", "phi_deg"), ("convergence_angle", "beta_deg"))}
+    paper = np.array([float(r["Y1_resistance_N"]) for r in rows])
+    k = mechanics()
+    y = analytic_y1(design_arrays(factors), k)
+    text = " ".join(page_text(ROOT / "docs" / "forces.md").split())
+    assert f"spans {y.min():.1f}–{y.max():.1f} N against the paper's {paper.min():.1f}–{paper.max():.1f} N" in text
+    assert f"r = {np.corrcoef(y, paper)[0, 1]:.2f}" in text
+
+    def effect(v, x):
+        return v[x == x.max()].mean() - v[x == x.min()].mean()
+
+    for name, x in zip(("D", "φ", "β"), factors.values()):
+        assert f"{name} {effect(y, x):+.1f} N (" in text and f"{effect(paper, x):+.1f} N)" in text, name
+        assert np.sign(effect(y, x)) == np.sign(effect(paper, x))
+    c = force_report(Design(), k).components
+    assert (f"P {c['cutting_force']:.1f} N, F_Y {c['displacement_resistance']:.1f} N and f1 {c['face_slip']:.1f} N "
+            f"per disk, f2 {c['edge_slip']:.1f} N, Y1 {c['Y1_resistance']:.1f} N") in text
+
+
 def test_the_study_page_levels_file_loads(tmp_path):
     from opener_cad.doe.levels import TABLE2, load_levels
 
@@ -148,8 +219,9 @@ def test_the_study_page_levels_file_loads(tmp_path):
 # every cited path exists
 
 #: A path into the repository: it starts with one of its top-level folders.
-_CITED = re.compile(r"(?<![\w./<>-])((?:docs|opener_cad|rules|tests|benchmarks|\.ci)/(?:[\w./-]*[\w/])?)")
+_CITED = re.compile(r"(?<![\w./<>-])((?:docs|opener_cad|rules|soils|tests|benchmarks|\.ci)/(?:[\w./-]*[\w/])?)")
 CITING = ([README] + PAGES[1:] + sorted((ROOT / "opener_cad").rglob("*.py")) + sorted((ROOT / "rules").rglob("*.toml"))
+          + sorted((ROOT / "soils").rglob("*.toml"))
           + sorted((ROOT / "benchmarks").glob("*.py")) + [ROOT / "Makefile", ROOT / "pyproject.toml"])
 
 

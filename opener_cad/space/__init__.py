@@ -13,5 +13,5 @@ widths at any height). Here:
 - :mod:`.jobs`: from the CLI's options to data and files (written by opener_cad/exporters/).
 
 Nothing here imports CadQuery: the exact checker is the reference these closed forms are
-tested against (tests/test_space_*.py).
+tested against (tests/test_space_closed_forms.py, tests/test_space_check.py).
 """
