@@ -49,9 +49,13 @@ def test_closed_forms_agree_with_the_checker_and_the_mesh(values, default_design
     rv = rule_verdicts(load_deck(), figs)
     by_id = {v.rule_id: v.status for v in result.verdicts}
     for rule, v in rv.evaluated:
-        if rule.measure.startswith("furrow.") and rule.min is not None:
-            continue  # mesh widths: within two deflections, compared below
-        assert int(v) in (0, 1)
+        if int(v) == -1:  # only a mesh width within two deflections of a limit may be undetermined
+            assert rule.measure in ("furrow.surface_width", "furrow.bottom_width"), rule.id
+            value = float(figs[rule.measure])
+            assert any(lim is not None and value - 0.1 <= lim <= value + 1e-9 or not bool(figs[
+                "surface_width_holds" if "surface" in rule.measure else "bottom_width_holds"])
+                       for lim in (rule.min, rule.max)), rule.id
+            continue
         assert ("pass" if int(v) == 1 else "fail") == by_id[rule.id], rule.id
     # furrow widths: the sliced mesh lies within the exact surface by at most one deflection per side
     tol = 2 * 0.05

@@ -164,3 +164,13 @@ def test_every_clearance_method_has_a_design():
             assert float(c.upper) <= 0 and np.isneginf(c.lower)
     c = cf.seed_baffle_clearance(design_arrays(base.values()), refine=False)
     assert int(c.method) == cf.CORNER
+
+
+def test_mesh_width_verdicts_allow_for_the_mesh():
+    """The checker measures the furrow widths on the mesh (inside the exact solid by up to a deflection per
+    side): a closed-form width within two deflections above a minimum cannot tell the checker's verdict,
+    and where the closed form leaves parts out it is a lower bound only."""
+    figs = {"furrow.bottom_width": np.array([10.2, 10.05, 9.9, 9.9]),
+            "bottom_width_holds": np.array([True, True, True, False])}
+    assert verdict(10.0, None, figs, "furrow.bottom_width").tolist() == [1, -1, 0, -1]
+    assert verdict(None, 10.1, figs, "furrow.bottom_width").tolist() == [-1, 1, 1, -1]

@@ -90,12 +90,30 @@ def rule_verdicts(deck, figures: dict) -> RuleVerdicts:
     return RuleVerdicts(tuple(evaluated), tuple(skipped))
 
 
+#: The measures the checker takes on the mesh, and the flag saying where their closed form is exact.
+MESH_WIDTHS = {"furrow.surface_width": "surface_width_holds", "furrow.bottom_width": "bottom_width_holds"}
+
+
+def bounds(figures: dict, measure: str) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) of the value the checker finds for ``measure``, per design.
+
+    The seed-baffle clearance has its own bounds (equal where it is exact). The furrow widths are
+    measured by the checker on the mesh, which lies inside the exact solid by at most a deflection on
+    each side: between the closed form less two deflections and the closed form itself, and unbounded
+    above where the closed form leaves parts out (``holds`` false). Everything else is exact."""
+    if measure.startswith("clearance.seed_baffle.disk"):
+        return figures["clearance_lower"], figures["clearance_upper"]
+    value = np.asarray(figures[measure], dtype=float)
+    if measure in MESH_WIDTHS:
+        from ..tolerances import DEFAULT_TOLERANCES
+
+        return value - 2 * DEFAULT_TOLERANCES.mesh_deflection, np.where(figures[MESH_WIDTHS[measure]], value, np.inf)
+    return value, value
+
+
 def verdict(low, high, figures: dict, measure: str) -> np.ndarray:
     """1 pass, 0 fail, -1 undetermined, per design, for limits ``low`` / ``high`` (None: none)."""
-    if measure.startswith("clearance.seed_baffle.disk"):
-        lower, upper = figures["clearance_lower"], figures["clearance_upper"]
-    else:
-        lower = upper = np.asarray(figures[measure], dtype=float)
+    lower, upper = bounds(figures, measure)
     with np.errstate(invalid="ignore"):
         ok = np.ones(lower.shape, bool)
         bad = np.zeros(lower.shape, bool)
