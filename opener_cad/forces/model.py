@@ -10,8 +10,9 @@ slip at the edge under the opener's weight (eq. 18); 2 f1 + f2 is eq. 19 for bot
 a force along the travel that the soil exerts against the opener; F_X (eq. 16) presses on the
 disk across the travel (the two disks' cancel) and enters only through the friction of eq. 17.
 
-Inside, SI floats (m, kg, s, N, Pa, rad); the soil file's values are read through pint and the
-report gives every component with its unit.
+Inside, SI floats (m, kg, s, N, Pa, rad); the soil file's values are read with their units at the
+boundary (opener_cad/units.py, pint beyond its fast path) and the report gives every component with
+its unit.
 """
 
 from __future__ import annotations
