@@ -1,11 +1,13 @@
-"""The work of one CLI command, stage by stage, in a fresh process: what bench_build and bench_check print.
+"""The work of one CLI command, stage by stage, in a fresh process: what bench_build, bench_check and
+bench_space print.
 
-Run as ``python benchmarks/stages.py build OUT``, ``python benchmarks/stages.py check`` or
-``python benchmarks/stages.py map OUT``: it does what ``opener-cad build --out OUT`` (``opener-cad
-check``, the map of benchmarks/bench_space.py) does, with the same functions in the same order, but imports each library on its own first, so that every import and every stage is
-timed apart. It prints one JSON object: ``{"stages": [[name, wall s, cpu s], ...], "modules":
-[...]}``, the stages in order, and the top-level modules it has loaded (the benchmark checks that
-the real command loads the same ones).
+Run as ``python benchmarks/stages.py build OUT``, ``python benchmarks/stages.py check`` or ``python
+benchmarks/stages.py map OUT``: it does what ``opener-cad build --out OUT`` (``opener-cad check``,
+the map of benchmarks/bench_space.py) does, with the same functions in the same order, but imports
+each library on its own first, so that every import and every stage is timed apart. It prints one
+JSON object: ``{"stages": [[name, wall s, cpu s], ...], "modules": [...]}``, the stages in order,
+and the top-level modules it has loaded (the benchmark checks that the real command loads the same
+ones).
 """
 
 from __future__ import annotations

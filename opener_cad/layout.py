@@ -146,7 +146,8 @@ def opener_layout(design: Design, frame: OpenerFrame | None = None) -> Layout:
     if not soil_fits:
         raise ParameterError("soil_baffle_lift", format_quantity(d.soil_baffle_lift, "length"),
                              f"the soil baffle's lower edge must lie below the flange: under "
-                             f"{format_quantity(flange_bottom - MIN_WALL_MM - float(f.m[2]), 'length')} for this design",
+                             f"{format_quantity(flange_bottom - MIN_WALL_MM - float(f.m[2]), 'length')} "
+                             "for this design",
                              d.sources.get("soil_baffle_lift"))
 
     # flange: covers both baffles and the bracket, at least as long as the bolt pattern needs

@@ -33,7 +33,8 @@ def test_eq10_is_the_solution_of_the_balance_and_the_printed_form_is_not():
     assert abs(eq.eq2_residual(printed, dG, tau_p, alpha)) > 100  # N/m: the printed form breaks eq. 2
     # the two agree only where tan(gamma) = 1
     g45 = math.radians(45)
-    assert eq.eq10_cutting_force_printed(c, h, rho, g45) == pytest.approx(eq.eq10_cutting_force_per_width(c, h, rho, g45))
+    assert eq.eq10_cutting_force_printed(c, h, rho, g45) == pytest.approx(
+        eq.eq10_cutting_force_per_width(c, h, rho, g45))
     # closed identities: cos g / (sin a cos(a + g)) and tan(a + g)
     K1 = math.cos(gamma) / (math.sin(alpha) * math.cos(alpha + gamma))
     assert dP == pytest.approx(c * h * K1 + dG * math.tan(alpha + gamma), rel=1e-12)

@@ -138,8 +138,11 @@ def _top(module: str) -> str:
     return (module.split(".") + [""])[1]
 
 
-@pytest.mark.parametrize("module", sorted(m for m in MODULES if _top(m) in ("build", "mesh", "parts", "frame",
-                                                                          "layout", "design_arrays", "closed_forms")))
+#: The build and the layers below it (the model's closed forms included).
+BUILD_AND_BELOW = ("build", "mesh", "parts", "frame", "layout", "design_arrays", "closed_forms")
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if _top(m) in BUILD_AND_BELOW))
 def test_the_build_and_its_layers_import_nothing_from_rules_dem_or_cli(module):
     forbidden = sorted(n for n in GRAPH[module] if _top(n) in ("rules", "dem", "cli", "report", "pipeline"))
     assert not forbidden, f"{module} imports {forbidden}"

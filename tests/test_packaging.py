@@ -56,7 +56,8 @@ def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(built):
                 and not re.search(r"WARNING: Location '.*' is ignored", line)]
     assert not warnings, "\n".join(warnings)
     names = set(zipfile.ZipFile(wheel).namelist())
-    expected = {"opener_cad/decks/default.toml", "opener_cad/decks/examples/strict.toml", "opener_cad/soils/default.toml",
+    expected = {"opener_cad/decks/default.toml", "opener_cad/decks/examples/strict.toml",
+                "opener_cad/soils/default.toml",
                 "opener_cad/data/bbd_table3.csv", "opener_cad/cli/__main__.py", "opener_cad/mesh/remesh.py"}
     assert expected <= names, sorted(expected - names)
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "opener_cad").rglob("*.py")}
@@ -72,7 +73,8 @@ def test_an_installed_copy_finds_its_rule_decks_soils_and_data(built, tmp_path):
                    check=True, capture_output=True)
     code = ("import opener_cad, sys; from opener_cad.rules import load_deck; from opener_cad.rules.deck import DECK_DIR;"
             "from opener_cad.doe.results import table3_path;"
-            "from opener_cad.soil import SOIL_DIR; from opener_cad.forces.model import mechanics; k = mechanics('default');"
+            "from opener_cad.soil import SOIL_DIR; from opener_cad.forces.model import mechanics;"
+            "k = mechanics('default');"
             "print(opener_cad.__file__, DECK_DIR, len(load_deck().rules), len(load_deck(DECK_DIR / 'examples' / 'strict.toml').rules),"
             " table3_path().is_file(), SOIL_DIR, k.soil.path, k.c)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path,

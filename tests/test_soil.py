@@ -78,8 +78,9 @@ def test_each_reader_checks_only_the_sections_it_asks_for(tmp_path):
     """Whether a file is valid for a reader depends on the file and that reader's schema alone: another
     reader's section is kept as read, whatever it holds, and checked only by its own reader."""
     p = tmp_path / "d.toml"
-    p.write_text(GOOD.join(["format = 1\n[mechanics]\n", "\n[demtest]\nparticle_density = { value = \"2.29 g/cm^3\", "
-                            "source = \"Table 1\", calibrated = false }\n[demtest.calibration]\ntargets = [\"repose\"]\n"]))
+    dem_section = ('\n[demtest]\nparticle_density = { value = "2.29 g/cm^3", source = "Table 1", calibrated = false }\n'
+                   '[demtest.calibration]\ntargets = ["repose"]\n')
+    p.write_text("format = 1\n[mechanics]\n" + GOOD + dem_section)
     dem = load_soil(p, sections=DEM)
     assert dem.value("demtest", "particle_density") == pytest.approx(2290.0)
     assert dem.tables["demtest.calibration"] == {"targets": ["repose"]}

@@ -128,7 +128,8 @@ def test_clearance_and_verdict_against_occt_for_300_random_allowed_designs():
     v = verdict(rule.min, rule.max, {"clearance_lower": c.lower, "clearance_upper": c.upper},
                 "clearance.seed_baffle.disk")
     methods = np.bincount(c.method, minlength=4)
-    assert methods[cf.CORNER] > 100 and methods[cf.RIM] > 10 and methods[cf.INTERFERENCE] > 10 and methods[cf.UNKNOWN] > 0
+    assert methods[cf.CORNER] > 100 and methods[cf.RIM] > 10 and methods[cf.INTERFERENCE] > 10
+    assert methods[cf.UNKNOWN] > 0
     worst, agree = 0.0, 0
     for j in range(300):
         lay = opener_layout(sub.design(j))

@@ -105,8 +105,9 @@ def geometry_arrays(da, f=None, mass_from: Mapping[str, float] | None = None, su
         m_disks = 2 * disk_volume(da) * kg
         bracket = bracket_volume(da, f)
         m_bracket = bracket.volume * kg
-        sources["mass_disks_kg"] = f"closed form: Pappus on the disk's half-section, steel {STEEL_DENSITY_KG_M3:g} kg/m^3"
-        sources["mass_bracket_kg"] = (f"closed form: plate, stub axles and flange, steel {STEEL_DENSITY_KG_M3:g} kg/m^3"
+        steel = f"steel {STEEL_DENSITY_KG_M3:g} kg/m^3"
+        sources["mass_disks_kg"] = f"closed form: Pappus on the disk's half-section, {steel}"
+        sources["mass_bracket_kg"] = (f"closed form: plate, stub axles and flange, {steel}"
                                       + ("" if np.all(bracket.holds) else "; approximate (within 1 %) where the "
                                          "axles' caps stand out of a thin plate"))
     surface = surface if surface is not None else surface_width(da, f)
@@ -241,7 +242,8 @@ def folder_masses(folder) -> dict:
         try:
             out[role] = sum(float(by_name[n]["mass_kg"]) for n in names)
         except (KeyError, TypeError, ValueError):
-            raise BuildFolderError(f"{folder}/{MANIFEST_FILE}", f"no mass_kg for the parts {', '.join(names)}") from None
+            raise BuildFolderError(f"{folder}/{MANIFEST_FILE}",
+                                   f"no mass_kg for the parts {', '.join(names)}") from None
     out["source"] = f"{folder}/{MANIFEST_FILE}: OCCT masses of the built parts"
     return out
 

@@ -88,7 +88,8 @@ def map_summary(inputs: MapInputs, grid) -> dict:
     n = grid.feasible.shape[0]
     soil = inputs.mechanics.soil
     return {
-        "x": {"key": grid.x_key, "range": list(inputs.x_range)}, "y": {"key": grid.y_key, "range": list(inputs.y_range)},
+        "x": {"key": grid.x_key, "range": list(inputs.x_range)},
+        "y": {"key": grid.y_key, "range": list(inputs.y_range)},
         "resolution": inputs.resolution, "fixed": grid.fixed,
         "list": {"key": grid.list_key, "values": list(grid.list_values)},
         "deck": inputs.deck.name, "clearance_rule": grid.boundary_rule,
