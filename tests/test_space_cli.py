@@ -144,8 +144,9 @@ def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, args, words):
 
 
 def test_a_build_folder_takes_no_design_options(default_output):
-    r = run("forces", default_output, "-D", "360")
-    assert r.exit_code == 2 and "its masses belong to its design" in r.output
+    r = run("forces", default_output, "-D", "360", "--name", "x")
+    assert r.exit_code == 2 and "--disk-diameter, --name: design options apply" in r.output
+    assert run("forces", default_output, "--tolerance", "0.1 mm").exit_code == 0
 
 
 def test_sweep_text_and_markdown():

@@ -130,6 +130,12 @@ class DesignOptions:
         """Whether a design file or any design option was given."""
         return self.file is not None or bool(self.values)
 
+    def flags_given(self, tolerance: bool = True) -> list[str]:
+        """The design options given on the command line, as their flags (``--tolerance`` too unless not
+        ``tolerance``): for a command that refuses them with a build folder."""
+        flags = [option_name(k) for k in self.values] + (["--name"] if self.name is not None else [])
+        return flags + (["--tolerance"] if tolerance and self.tolerance is not None else [])
+
     def design(self):
         """The design: the file (or the defaults), overridden by the options, then ``--name``."""
         from ..design import Design, design_from_mapping, load_design_file

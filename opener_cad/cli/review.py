@@ -12,7 +12,7 @@ from pathlib import Path
 import typer
 
 from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, RulesOption, UnitsOption,
-                     build_into_folder, fail, option_name, run_guarded)
+                     build_into_folder, fail, run_guarded)
 
 group = CommandGroup(None)
 
@@ -27,9 +27,7 @@ def review_summary(review_dir: Path, files) -> str:
 
 
 def _options_given_with_a_folder(design: DesignOptions, out, units: str, rules) -> list[str]:
-    given = [option_name(k) for k in design.values]
-    given += [flag for flag, value in (("--name", design.name), ("--tolerance", design.tolerance), ("--out", out),
-                                       ("--rules", rules)) if value is not None]
+    given = design.flags_given() + [flag for flag, value in (("--out", out), ("--rules", rules)) if value is not None]
     return given + (["--units"] if units != "mm" else [])
 
 

@@ -13,7 +13,7 @@ from typing import Annotated, List, Optional
 import typer
 
 from .common import (CommandGroup, DesignOptions, ForceOption, FormatOption, RulesOption, SoilOption, check_format,
-                     run_guarded)
+                     fail, run_guarded)
 
 group = CommandGroup(None)
 
@@ -116,7 +116,12 @@ def sweep_text(data: dict, md: bool = False) -> str:
     return "\n".join(out) + "\n"
 
 
-@group.command("forces", design=True)
+FORCES_TARGET = ("DIR|DESIGN.toml",
+                 "a build folder (its design.toml, and the masses of its manifest.json) or a TOML design file; "
+                 "none: the default design with the design options")
+
+
+@group.command("forces", design=True, file_argument=FORCES_TARGET)
 def forces_command(
     design: DesignOptions,
     soil: SoilOption = None,
@@ -126,28 +131,29 @@ def forces_command(
     speed: Annotated[Optional[str], typer.Option("--speed", metavar="SPEED",
                                                  help="travel speed [default 1.5 m/s]")] = None,
 ) -> None:
-    """The paper's analytic force model (eqs. 1-19) for a design or a build folder: every component with its
-    unit and the total Y1 resistance.
+    """The paper's analytic force model, its equations 1 to 19: every component with its unit and the total
+    Y1 resistance, for a design or a build folder.
 
-    DESIGN.toml may also be a build folder (opener-cad build --out DIR): its design.toml, with the
-    disks' and bracket's masses from its manifest.json.
+    Given a build folder (opener-cad build --out DIR), it reads the folder's design.toml and takes the
+    disks' and the bracket's masses from its manifest.json; design options are refused then
+    (--tolerance, the mesh deflection of --exact, is not one of them).
     """
     check_format(fmt)
+    folder = design.file if design.file is not None and design.file.is_dir() else None
+    if folder is not None and design.flags_given(tolerance=False):
+        fail(f"{', '.join(design.flags_given(tolerance=False))}: design options apply to a design, not to the "
+             f"build folder {folder}: its masses belong to its own design")
 
     def run():
         import dataclasses
 
-        from ..errors import ParameterError
         from ..forces.model import design_forces, folder_masses
         from ..pipeline import DESIGN_FILE
 
         options, masses = design, None
-        if design.file is not None and design.file.is_dir():
-            masses = folder_masses(design.file)  # refuses a folder that is not a build output
-            if design.values:
-                raise ParameterError(next(iter(design.values)), next(iter(design.values.values())),
-                                     f"not with a build folder ({design.file}): its masses belong to its design")
-            options = dataclasses.replace(design, file=design.file / DESIGN_FILE)
+        if folder is not None:
+            masses = folder_masses(folder)  # refuses a folder that is not a build output
+            options = dataclasses.replace(design, file=folder / DESIGN_FILE)
         return design_forces(options.design(), soil, speed, masses, exact, options.tolerances())
 
     data = run_guarded(run).to_dict()
