@@ -45,9 +45,18 @@ def main() -> None:
     the command needs: every file is written and closed by then. A command that started
     worker processes (``doe bbd``) ends the ordinary way, so that multiprocessing cleans
     up after them.
+
+    The cyclic garbage collector is off for the command: while OCP, CadQuery (and VTK with
+    it), scipy and trimesh import, it would traverse their million-odd objects again and
+    again (0.4-0.5 s CPU of a build, benchmarks/bench_build.py) and free nothing. A command
+    does at most one build in this process (``doe bbd`` builds in worker processes, and
+    turns the collector back on before it builds in this one); what a build leaves for the
+    collector is about 4 MiB, freed when the process ends.
     """
+    import gc
     import os
 
+    gc.disable()
     try:
         app()
         code = 0

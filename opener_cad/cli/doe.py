@@ -126,8 +126,11 @@ def bbd_command(
     if table_only:
         return
 
+    import gc
+
     from ..doe.batch import build_runs, default_workers
 
+    gc.enable()  # main() turned it off for a one-build command; this one may build many here (--jobs 1)
     designs = run_guarded(lambda: [(r.name, lv.design(dict(zip(lv.keys, r.actual)), r.name)) for r in runs])
     workers = jobs if jobs is not None else default_workers()
     failed = []
