@@ -56,7 +56,15 @@ def build_design(design: Design, tolerances: Tolerances = DEFAULT_TOLERANCES, un
 
     check_file_units(units)
     parts = build_parts(design)
-    meshes = mesh_parts(parts, tolerances, max_edge)
+    return build_result(design, parts, mesh_parts(parts, tolerances, max_edge), tolerances, units)
+
+
+def build_result(design: Design, parts: Parts, meshes: dict[str, Trimesh],
+                 tolerances: Tolerances = DEFAULT_TOLERANCES, units: str = "mm") -> BuildResult:
+    """The rest of :func:`build_design` once the parts are built and meshed (``meshes`` as
+    :func:`mesh_parts` makes them, in the order of the parts): judge the meshes, integrate
+    the masses, slice the furrow."""
+    check_file_units(units)
     return BuildResult(
         design=design, tolerances=tolerances, units=units, parts=parts, meshes=meshes,
         quality={name: stored_quality(mesh, tolerances, units) for name, mesh in meshes.items()},

@@ -626,9 +626,20 @@ def dem_mesh(solid, tolerances: Tolerances = DEFAULT_TOLERANCES, max_edge: float
     return (result, stats) if return_stats else result
 
 
-def _remesh(solid, tolerances: Tolerances, max_edge: float | None):
+def mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (n, 3) mm, faces (k, 3)) of a mesh of :func:`dem_mesh`, as plain arrays (what a
+    helper process sends back; :func:`mesh_from_arrays` makes the mesh again)."""
+    return np.array(mesh.vertices, dtype=np.float64), np.array(mesh.faces, dtype=np.int64)
+
+
+def mesh_from_arrays(vertices: np.ndarray, faces: np.ndarray):
+    """The ``trimesh.Trimesh`` of ``vertices`` and ``faces`` as they are (not merged, not checked)."""
     import trimesh
 
+    return trimesh.Trimesh(vertices=vertices, faces=faces, process=False, validate=False)
+
+
+def _remesh(solid, tolerances: Tolerances, max_edge: float | None):
     vertices, faces = occt_faces(solid, tolerances)
     mesh = _Mesh(vertices)
     work = []
@@ -670,7 +681,7 @@ def _remesh(solid, tolerances: Tolerances, max_edge: float | None):
     used = np.unique(tris)
     remap = np.full(len(verts), -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
-    result = trimesh.Trimesh(vertices=verts[used], faces=remap[tris], process=False, validate=False)
+    result = mesh_from_arrays(verts[used], remap[tris])
     if not (result.is_watertight and result.is_winding_consistent):
         raise RuntimeError("the re-triangulated faces do not close")
     return result, RemeshStats(len(faces), refined, len(faces) - refined)

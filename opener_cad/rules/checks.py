@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 from ..units import format_quantity
 from .deck import Deck, Rule
-from .measures import MeasureSet
+from .measures import MeasureSet, SolidMeasures
 
 if TYPE_CHECKING:
     from ..build import BuildResult
@@ -144,11 +144,21 @@ def _with_fixes(verdict: Verdict, rule: Rule, design, measures, tolerances) -> V
 
 def check_build(result: BuildResult, deck: Deck | None = None, with_fixes: bool = True) -> CheckResult:
     """Measures and verdicts of a :class:`~opener_cad.build.BuildResult` (nothing is built again)."""
+    from .measures import solid_measures
+
+    return check_build_measured(result, solid_measures(result.design, result.parts, result.tolerances), deck,
+                                with_fixes)
+
+
+def check_build_measured(result: BuildResult, solid: SolidMeasures, deck: Deck | None = None,
+                         with_fixes: bool = True) -> CheckResult:
+    """:func:`check_build` with the measures of the solids already taken (``solid``, from
+    :func:`~opener_cad.rules.measures.solid_measures` of the same design and tolerances)."""
     from .deck import load_deck
-    from .measures import compute_measures
+    from .measures import combine_measures
 
     deck = deck or load_deck()
-    measures = compute_measures(result)
+    measures = combine_measures(result, solid)
     return check_measures(deck, measures, result.design, result.parts, result.tolerances, with_fixes)
 
 

@@ -7,6 +7,11 @@ in its kind's unit with the parts and the two points it was measured between.
 Each group of the catalogue has its function here (:data:`GROUPS`). Clearances
 are exact (OCCT distance and boolean common on the solids); the meshes are used
 only for the mesh checks and the furrow figures.
+
+The groups of the solids (:data:`SOLID_GROUPS`) need only the design, its placed parts
+and the tolerances, not the meshes: :func:`solid_measures` computes them alone (the
+command line does so in a helper process while it meshes, :mod:`opener_cad.pipeline`),
+and :func:`combine_measures` adds the groups of the meshes and the furrow to them.
 """
 
 from __future__ import annotations
@@ -14,7 +19,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Callable, Mapping
+from typing import TYPE_CHECKING, Callable, Mapping, Optional
 
 import numpy as np
 
@@ -27,6 +32,9 @@ from .records import jsonable, where_measured
 
 if TYPE_CHECKING:
     from ..build import BuildResult
+    from ..design import Design
+    from ..parts import Parts
+    from ..tolerances import Tolerances
 
 
 @dataclass(frozen=True)
@@ -80,12 +88,25 @@ def _measure(key: str, value, **kw) -> Measure:
     return Measure(key, None if value is None else float(value), **kw)
 
 
-class _Context:
-    """What the groups share while one design is measured: the build, and the clearances found so far."""
+@dataclass(frozen=True)
+class SolidMeasures:
+    """The measures of :data:`SOLID_GROUPS` of one design, by key, and the clearance of every pair of parts."""
 
-    def __init__(self, result: BuildResult, mirror_symmetric: bool):
+    measures: Mapping[str, Measure]
+    pairs: tuple[PairClearance, ...]
+
+
+class _Context:
+    """What the groups share while one design is measured: the design, its parts and tolerances, the
+    build (None while only the solids are measured), and the clearances found so far."""
+
+    def __init__(self, design: Design, parts: Parts, tolerances: Tolerances, mirror_symmetric: bool,
+                 result: Optional[BuildResult] = None):
+        self.design = design
+        self.parts = parts
+        self.tolerances = tolerances
         self.result = result
-        self.frame = result.parts.layout.frame
+        self.frame = parts.layout.frame
         self.mirror_symmetric = mirror_symmetric
         self.measures: dict[str, Measure] = {}
         self.known: dict[tuple[str, str, str], PairClearance] = {}  # (part, disk, piece) -> clearance
@@ -120,13 +141,13 @@ def mirrored(pc: PairClearance, a: str, b: str) -> PairClearance:
 # one function per group of the catalogue
 
 def factor_measures(ctx: _Context) -> None:
-    d = ctx.result.design
+    d = ctx.design
     ctx.add(*(_measure(f"factor.{key}", getattr(d, key))
               for key in ("disk_diameter", "disk_angle", "convergence_angle", "depth")))
 
 
 def seed_baffle_measures(ctx: _Context) -> None:
-    ctx.add(_measure("seed_baffle.thickness", ctx.result.design.seed_baffle_thickness, parts=("seed_baffle",)))
+    ctx.add(_measure("seed_baffle.thickness", ctx.design.seed_baffle_thickness, parts=("seed_baffle",)))
 
 
 def clearance_measures(ctx: _Context) -> None:
@@ -139,7 +160,7 @@ def clearance_measures(ctx: _Context) -> None:
     (half the exact distance queries), else both sides are measured (the tests check both agree)."""
     from .solids import piece_face
 
-    f, parts = ctx.frame, ctx.result.parts
+    f, parts = ctx.frame, ctx.parts
     for part, other, piece in (("seed_baffle", "disk", "plate"), ("seed_baffle", "hub", "hub"),
                                ("bracket", "disk", "plate"), ("bracket", "hub", "hub"),
                                ("soil_baffle", "rim", "plate")):
@@ -150,7 +171,7 @@ def clearance_measures(ctx: _Context) -> None:
                 pc = mirrored(per_side["left"], part, target)
             else:
                 solid = ctx.pieces.plate(side) if piece == "plate" else ctx.pieces.hub(side)
-                pc = measure_pair(part, parts[part], target, solid, ctx.result.tolerances.contact,
+                pc = measure_pair(part, parts[part], target, solid, ctx.tolerances.contact,
                                   inner_face=piece_face(f, side, piece))
             per_side[side] = pc
             ctx.known[(part, f"disk_{side}", piece)] = pc
@@ -162,7 +183,7 @@ def clearance_measures(ctx: _Context) -> None:
         ctx.add(dataclasses.replace(ctx.measures[f"clearance.{part}.{other}_{side}"],
                                     key=f"clearance.{part}.{other}"))
 
-    cf = seed_baffle_closed_form(ctx.result.parts.layout)
+    cf = seed_baffle_closed_form(ctx.parts.layout)
     exact = ctx.measures["clearance.seed_baffle.disk_left"].value
     ctx.add(_measure("clearance.seed_baffle.closed_form", cf.value, parts=("seed_baffle", "disk_left"),
                      points=(tuple(cf.corner), tuple(cf.foot)),
@@ -178,7 +199,7 @@ def interference_measures(ctx: _Context) -> None:
     """The overlap of every pair of parts (exact boolean common), and where the two disks touch."""
     from .solids import piece_face
 
-    parts, f = ctx.result.parts, ctx.frame
+    parts, f = ctx.parts, ctx.frame
     faces = {side: piece_face(f, side, "plate") for side in ("left", "right")}
     pairs = []
     names = list(PART_NAMES)
@@ -206,7 +227,7 @@ def interference_measures(ctx: _Context) -> None:
 
 def height_measures(ctx: _Context) -> None:
     f = ctx.frame
-    low = min(ctx.result.parts["seed_baffle"].Vertices(), key=lambda v: v.Z)
+    low = min(ctx.parts["seed_baffle"].Vertices(), key=lambda v: v.Z)
     ctx.add(_measure("height.m_above_surface", f.m_height_above_surface, points=(tuple(f.m), (f.m[0], f.m[1], 0.0))),
             _measure("height.m_above_bottom", f.m_height_above_bottom,
                      points=(tuple(f.m), (f.m[0], f.m[1], f.bottom_z))),
@@ -231,7 +252,7 @@ def soil_measures(ctx: _Context) -> None:
     below, exposed = [], {}
     exposed_depth, exposed_point = 0.0, None
     for name in PART_NAMES:
-        solid = ctx.result.parts[name]
+        solid = ctx.parts[name]
         if solid.BoundingBox().zmin >= 0:
             continue
         part_below, vol = common(solid, box)
@@ -280,18 +301,39 @@ GROUPS: dict[str, Callable[[_Context], None]] = {
     "soil": soil_measures,
     "mesh": mesh_measures,
 }
+#: The groups that read only the design, its placed solids and the tolerances (no mesh, no furrow).
+SOLID_GROUPS = ("factors", "seed baffle", "clearance", "interference", "heights", "soil")
+
+
+def solid_measures(design: Design, parts: Parts, tolerances: Tolerances,
+                   mirror_symmetric: bool = True) -> SolidMeasures:
+    """The measures of :data:`SOLID_GROUPS` of ``design`` built as ``parts`` (see
+    :func:`clearance_measures` for ``mirror_symmetric``)."""
+    ctx = _Context(design, parts, tolerances, mirror_symmetric)
+    for name in SOLID_GROUPS:
+        GROUPS[name](ctx)
+    return SolidMeasures(dict(ctx.measures), ctx.pairs)
+
+
+def combine_measures(result: BuildResult, solid: SolidMeasures) -> MeasureSet:
+    """All measures of the catalogue for one built design: ``solid`` (its :func:`solid_measures`)
+    and the other groups (meshes, furrow)."""
+    ctx = _Context(result.design, result.parts, result.tolerances, True, result)
+    ctx.add(*solid.measures.values())
+    for name, measure_group in GROUPS.items():
+        if name not in SOLID_GROUPS:
+            measure_group(ctx)
+    missing = [m.key for m in MEASURES if m.key not in ctx.measures]
+    if missing:  # a measure in the catalogue without code is a bug of this module
+        raise RuntimeError(f"measures not computed: {missing}")
+    return MeasureSet(result.design.name, {m.key: ctx.measures[m.key] for m in MEASURES}, solid.pairs)
 
 
 def compute_measures(result: BuildResult, mirror_symmetric: bool = True) -> MeasureSet:
     """All measures of the catalogue for one built design (see the module docstring and
     :func:`clearance_measures` for ``mirror_symmetric``)."""
-    ctx = _Context(result, mirror_symmetric)
-    for measure_group in GROUPS.values():
-        measure_group(ctx)
-    missing = [m.key for m in MEASURES if m.key not in ctx.measures]
-    if missing:  # a measure in the catalogue without code is a bug of this module
-        raise RuntimeError(f"measures not computed: {missing}")
-    return MeasureSet(result.design.name, {m.key: ctx.measures[m.key] for m in MEASURES}, ctx.pairs)
+    return combine_measures(result, solid_measures(result.design, result.parts, result.tolerances,
+                                                   mirror_symmetric))
 
 
 def _pair(ctx: _Context, a, sa, b, sb, faces) -> PairClearance:
@@ -301,7 +343,7 @@ def _pair(ctx: _Context, a, sa, b, sb, faces) -> PairClearance:
     (``ctx.known``) are above the contact distance, or whose bounding box is over
     1 mm from an unmeasured piece, cannot overlap it, and its distance is the
     nearer clearance. Otherwise the common part is computed (``measure_pair``)."""
-    contact = ctx.result.tolerances.contact
+    contact = ctx.tolerances.contact
     if a.startswith("disk") and not b.startswith("disk"):
         a, sa, b, sb = b, sb, a, sa
     if b.startswith("disk") and not a.startswith("disk"):
