@@ -12,18 +12,32 @@ The one place where the layers meet, in this order::
 :func:`build_outputs` does the first four in memory, :func:`write_outputs` hands the
 result to the exporters, :func:`build_to_folder` does both (refusing an unwritable
 target before the expensive work); :func:`review_build_folder` adds ``review/`` to a build
-folder written before. Nothing here prints; the CLI does.
+folder written before; :func:`check_in_memory` is ``opener-cad check``'s build and check.
+Nothing here prints; the CLI does.
+
+The second core: :func:`build_to_folder` and :func:`check_in_memory` fork a
+:class:`~opener_cad.helper.Helper` when this process may (the command line's, before
+its first kernel operation). It builds the parts too and takes the exact measures of
+the solids (:func:`~opener_cad.rules.measures.solid_measures`); for a build it then
+renders the furrow picture, for a check it first meshes :data:`HELPER_MESHES_IN_CHECK`.
+Meanwhile this process meshes the other parts, judges the meshes, slices the furrow and
+writes the files. The results are the same records either way: the helper's calls are
+module-level functions of the same inputs, the same code builds the same parts in both
+processes, and any call the helper cannot finish is made here instead.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
 
 from .build import BuildResult, build_design
 from .design import Design
 from .dem.liggghts import DeckOptions, DeckPlan
+from .helper import Helper
 from .rules import CheckResult, Deck
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
@@ -61,15 +75,30 @@ def build_outputs(design: Design, tolerances: Tolerances = DEFAULT_TOLERANCES, u
     is built twice). ``step_parts`` lists a STEP file per part in the manifest. ``review``
     makes the files of ``review/`` too (:func:`opener_cad.review.make_review`).
     """
+    return _build_outputs(design, tolerances, units, rules, max_edge, step_parts, review, None)[0]
+
+
+def _build_outputs(design: Design, tolerances: Tolerances, units: str, rules: bool | Deck,
+                   max_edge: float | None, step_parts: bool, review: bool,
+                   helper: Helper | None) -> tuple[BuildOutputs, int | None]:
+    """:func:`build_outputs`, with the solids' measures and the furrow picture sent to ``helper``
+    (if not None); (outputs, the helper's call that renders furrow.png, or None)."""
     from .dem.manifest import build_manifest, part_files
     from .report import build_report
+    from .rules import check_build, check_build_measured
 
+    measuring = None
+    if helper is not None:
+        if rules is not False:
+            measuring = helper.submit(_solid_measures, design, tolerances)
+        helper.submit(_load_plotting)
     result = build_design(design, tolerances, units, max_edge)
+    picture = None if helper is None else helper.submit(_furrow_png, result.furrow, result.design)
     checks = None
     if rules is not False:
-        from .rules import check_build
-
-        checks = check_build(result, None if rules is True else rules)
+        deck = None if rules is True else rules
+        checks = (check_build(result, deck) if measuring is None
+                  else check_build_measured(result, helper.result(measuring), deck))
     files = part_files(list(result.parts), step_parts)
     report_files = {"assembly_step": ASSEMBLY_FILE, "furrow_png": FURROW_PNG, "report_json": REPORT_JSON,
                     "report_md": REPORT_MD, "parts_stl": {n: f["stl"] for n, f in files.items()}}
@@ -78,21 +107,26 @@ def build_outputs(design: Design, tolerances: Tolerances = DEFAULT_TOLERANCES, u
     if review:
         from .review import make_review, source_from_build
 
-        review_files = make_review(source_from_build(result, report, furrow_png(result))).files
-    return BuildOutputs(result, checks, files, build_manifest(result, files), report, review_files)
+        png = furrow_png(result) if picture is None else helper.result(picture)
+        review_files = make_review(source_from_build(result, report, png)).files
+    return BuildOutputs(result, checks, files, build_manifest(result, files), report, review_files), picture
 
 
 def furrow_png(result: BuildResult) -> bytes:
     """furrow.png of a build: the furrow plot (:func:`opener_cad.plots.furrow_figure`) as PNG."""
-    from .exporters.png import png_bytes
-    from .plots import furrow_figure
-
-    return png_bytes(furrow_figure(result.furrow, result.design))
+    return _furrow_png(result.furrow, result.design)
 
 
 def write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool = False) -> Path:
     """Write every file of ``outputs`` into ``out_dir`` (and ``review/`` when it was made); report.json
     last, and nothing appears at ``out_dir`` unless everything was written."""
+    return _write_outputs(outputs, out_dir, force, None, None)
+
+
+def _write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool, helper: Helper | None,
+                   picture: int | None) -> Path:
+    """:func:`write_outputs`; furrow.png is the result of ``helper``'s call ``picture`` when given
+    (and the review did not take it already)."""
     from .dem.manifest import MANIFEST_FILE
     from .exporters.atomic import staged_folder, write_bytes_atomic, write_into_folder, write_text_atomic
     from .exporters.obj import write_obj
@@ -112,7 +146,8 @@ def write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool = False) -> 
         write_text_atomic(stage / MANIFEST_FILE, json.dumps(outputs.manifest, indent=2) + "\n")
         write_assembly_step(stage / ASSEMBLY_FILE, dict(result.parts.items()), PART_COLOURS, name=result.design.name)
         # the review holds the build's furrow plot: rendered once for both
-        write_bytes_atomic(stage / FURROW_PNG, outputs.review[FURROW_PNG] if outputs.review else furrow_png(result))
+        write_bytes_atomic(stage / FURROW_PNG, outputs.review[FURROW_PNG] if outputs.review
+                           else furrow_png(result) if picture is None else helper.result(picture))
         if outputs.review is not None:
             write_into_folder(stage / REVIEW_DIR, outputs.review)
         write_text_atomic(stage / DESIGN_FILE, result.design.to_toml())
@@ -133,9 +168,98 @@ def build_to_folder(design: Design, out_dir: Path, *, force: bool = False, toler
 
     check_file_units(units)
     check_writable_target(Path(out_dir), force)  # fail before the expensive build
-    outputs = build_outputs(design, tolerances or DEFAULT_TOLERANCES, units, rules, max_edge, step_parts, review)
-    write_outputs(outputs, Path(out_dir), force=force)
+    with _helper() as helper:
+        outputs, picture = _build_outputs(design, tolerances or DEFAULT_TOLERANCES, units, rules, max_edge,
+                                          step_parts, review, helper)
+        _write_outputs(outputs, Path(out_dir), force, helper, picture)
     return outputs
+
+
+def check_in_memory(design: Design, deck: Deck | None = None, tolerances: Tolerances | None = None,
+                    with_fixes: bool = True) -> CheckResult:
+    """``opener-cad check``'s work: :func:`opener_cad.rules.check_design` (build in memory, measure,
+    judge), with the solids' measures taken by a helper process while this one meshes, when it may."""
+    from .build import build_result
+    from .mesh.remesh import dem_mesh, mesh_from_arrays
+    from .parts import PART_NAMES, build_parts
+    from .rules import check_build_measured, check_design
+
+    tolerances = tolerances or DEFAULT_TOLERANCES
+    with _helper() as helper:
+        if helper is None:
+            return check_design(design, deck, tolerances, with_fixes)
+        meshing = helper.submit(_helper_meshes, design, tolerances, HELPER_MESHES_IN_CHECK)
+        measuring = helper.submit(_solid_measures, design, tolerances)
+        parts = build_parts(design)
+        meshes = {name: dem_mesh(solid, tolerances) for name, solid in parts.items()
+                  if name not in HELPER_MESHES_IN_CHECK}
+        meshes.update({name: mesh_from_arrays(*arrays) for name, arrays in helper.result(meshing).items()})
+        result = build_result(design, parts, {name: meshes[name] for name in PART_NAMES}, tolerances)
+        return check_build_measured(result, helper.result(measuring), deck, with_fixes)
+
+
+#: The parts a check's helper meshes (it measures the solids besides; this process meshes the rest):
+#: about a fifth of the meshing, which evens out the two processes' work for the default design.
+HELPER_MESHES_IN_CHECK = ("disk_right",)
+
+
+@contextlib.contextmanager
+def _helper() -> Iterator[Helper | None]:
+    """A helper process for the second core, or None when this process may not fork one (see
+    :mod:`opener_cad.helper`); ended and reaped when the block ends, however it ends."""
+    import cadquery  # noqa: F401 - loaded before the fork: both processes have them at no cost
+    import trimesh  # noqa: F401 - (and scipy with it)
+
+    helper = Helper.start()
+    try:
+        yield helper
+    finally:
+        if helper is not None:
+            helper.close()
+
+
+# the helper's calls (module-level functions: they are sent to it by reference)
+
+_helper_parts: dict = {}  # design -> its parts, built once by the helper's first call that needs them
+
+
+def _parts_in_helper(design: Design):
+    """``design``'s parts, as the helper's calls share them (built on first use)."""
+    from .parts import build_parts
+
+    if design not in _helper_parts:
+        _helper_parts.clear()
+        _helper_parts[design] = build_parts(design)
+    return _helper_parts[design]
+
+
+def _helper_meshes(design: Design, tolerances: Tolerances, names: tuple[str, ...]) -> dict:
+    """``{name: (vertices, faces)}``: the DEM-quality meshes of ``design``'s parts ``names``."""
+    from .mesh.remesh import dem_mesh, mesh_arrays
+
+    parts = _parts_in_helper(design)
+    return {name: mesh_arrays(dem_mesh(parts[name], tolerances)) for name in names}
+
+
+def _solid_measures(design: Design, tolerances: Tolerances):
+    """The exact measures of ``design``'s solids (:func:`~opener_cad.rules.measures.solid_measures`)."""
+    from .rules import solid_measures
+
+    return solid_measures(design, _parts_in_helper(design), tolerances)
+
+
+def _load_plotting() -> None:
+    """Import matplotlib (for :func:`_furrow_png`) while the caller meshes."""
+    from matplotlib.backends import backend_agg  # noqa: F401
+    from matplotlib import figure  # noqa: F401
+
+
+def _furrow_png(furrow, design: Design) -> bytes:
+    """furrow.png of a design's furrow, rendered in memory (also in the helper, which has no BuildResult)."""
+    from .exporters.png import png_bytes
+    from .plots import furrow_figure
+
+    return png_bytes(furrow_figure(furrow, design))
 
 
 def review_build_folder(folder: Path, force: bool = False) -> tuple[Path, dict[str, bytes]]:

@@ -25,7 +25,7 @@ LAYERS = (
     ("build", ("opener_cad.build",)),
     ("analysis", ("opener_cad.rules", "opener_cad.dem", "opener_cad.report", "opener_cad.review",
                   "opener_cad.forces")),
-    ("orchestration", ("opener_cad.pipeline",)),
+    ("orchestration", ("opener_cad.pipeline", "opener_cad.helper")),
     ("study", ("opener_cad.doe", "opener_cad.space")),
     ("cli", ("opener_cad.cli",)),
 )

@@ -44,7 +44,8 @@ def main() -> None:
     which takes most of a second (benchmarks/bench_build.py measures it) and does nothing
     the command needs: every file is written and closed by then. A command that started
     worker processes (``doe bbd``) ends the ordinary way, so that multiprocessing cleans
-    up after them.
+    up after them. ``build`` and ``check`` give part of their work to a helper process on the
+    second core (:mod:`opener_cad.helper`), which only a fresh process may fork: this one.
 
     The cyclic garbage collector is off for the command: while OCP, CadQuery (and VTK with
     it), scipy and trimesh import, it would traverse their million-odd objects again and
@@ -57,6 +58,9 @@ def main() -> None:
     import os
 
     gc.disable()
+    from ..helper import allow_fork
+
+    allow_fork()  # a fresh process that has run no CAD-kernel operation: it may fork one helper
     try:
         app()
         code = 0

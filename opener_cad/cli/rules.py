@@ -33,10 +33,11 @@ def check_command(
     check_format(fmt)
 
     def run():
-        from ..rules import check_design, load_deck
+        from ..pipeline import check_in_memory
+        from ..rules import load_deck
 
         deck = load_deck(rules)  # a bad deck fails before the build
-        return check_design(design.design(), deck, design.tolerances(), with_fixes=not no_fixes)
+        return check_in_memory(design.design(), deck, design.tolerances(), with_fixes=not no_fixes)
 
     result = run_guarded(run)
     from ..rules.render import render
