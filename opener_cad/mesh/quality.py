@@ -111,7 +111,7 @@ def mesh_quality(triangles: np.ndarray, tolerances: Tolerances = DEFAULT_TOLERAN
                      zero_area=0, duplicates=0, max_neighbours=0, folds=0, watertight=False,
                      winding_consistent=False, outward=False, volume_mm3=0.0, min_edge_mm=0.0, max_edge_mm=0.0)
         return MeshQuality(**empty, problems=("no triangles",))
-    nodes, faces = np.unique(tri.reshape(-1, 3), axis=0, return_inverse=True)
+    faces, n_nodes = _distinct_rows(tri.reshape(-1, 3))
     faces = faces.reshape(k, 3)
     min_angle = triangle_angles(tri).min(axis=1)
     length = np.linalg.norm(np.roll(tri, -1, axis=1) - tri, axis=2) * mm_per_unit
@@ -120,15 +120,16 @@ def mesh_quality(triangles: np.ndarray, tolerances: Tolerances = DEFAULT_TOLERAN
     area_mm2 = 0.5 * area2 * mm_per_unit**2
     repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 2] == faces[:, 0])
     degenerate = repeated | (area_mm2 < tolerances.degenerate_area)
-    duplicates = k - len(np.unique(np.sort(faces, axis=1), axis=0))
-    # edges
+    duplicates = k - _distinct_rows(np.sort(faces, axis=1))[1]
+    # edges, each a pair of node labels coded as one integer (lower * n_nodes + upper)
     directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
     owner = np.tile(np.arange(k), 3)
-    _, edge_id, edge_count = np.unique(np.sort(directed, axis=1), axis=0, return_inverse=True,
+    undirected = np.sort(directed, axis=1)
+    _, edge_id, edge_count = np.unique(undirected[:, 0] * n_nodes + undirected[:, 1], return_inverse=True,
                                        return_counts=True)
     edge_id = edge_id.reshape(-1)
     watertight = bool((edge_count == 2).all())
-    winding = len(np.unique(directed, axis=0)) == len(directed)
+    winding = len(np.unique(directed[:, 0] * n_nodes + directed[:, 1])) == len(directed)
     neighbours = np.zeros(k, dtype=np.int64)
     np.add.at(neighbours, owner, edge_count[edge_id] - 1)
     folds = 0
@@ -141,7 +142,7 @@ def mesh_quality(triangles: np.ndarray, tolerances: Tolerances = DEFAULT_TOLERAN
     volume = float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0) * mm_per_unit**3
     q = dict(
         triangles=k,
-        vertices=int(len(nodes)),
+        vertices=n_nodes,
         min_angle_deg=float(min_angle.min()),
         below_warn_angle=int(np.sum(min_angle < tolerances.min_triangle_angle)),
         below_curvature=int(np.sum(min_angle < tolerances.curvature)),
@@ -157,6 +158,21 @@ def mesh_quality(triangles: np.ndarray, tolerances: Tolerances = DEFAULT_TOLERAN
         max_edge_mm=float(length.max()),
     )
     return MeshQuality(**q, problems=_problems(q, tolerances))
+
+
+def _distinct_rows(rows: np.ndarray) -> tuple[np.ndarray, int]:
+    """(a label per row (n,), how many distinct rows): equal rows share a label, numbered in the rows'
+    lexicographic order as ``np.unique(rows, axis=0, return_inverse=True)`` numbers them (-0.0 equals
+    0.0, NaN equals nothing), by one lexicographic sort (np.unique's structured sort is many times slower)."""
+    n = len(rows)
+    order = np.lexsort(rows.T[::-1])
+    s = rows[order]
+    new = np.empty(n, dtype=bool)
+    new[:1] = True
+    new[1:] = (s[1:] != s[:-1]).any(axis=1)
+    labels = np.empty(n, dtype=np.int64)
+    labels[order] = np.cumsum(new) - 1
+    return labels, int(new.sum())
 
 
 def stored_triangles(mesh, units: str = "mm") -> np.ndarray:
