@@ -521,10 +521,20 @@ def _spread_out(cand: np.ndarray, crad: np.ndarray, pts: np.ndarray) -> np.ndarr
     if len(cand) == 0:
         return cand
     near = cKDTree(cand).query_ball_point(cand, 0.5 * crad * (1 + 1e-12) + 1e-300)
-    kept = np.zeros(len(cand), dtype=bool)
-    for i, neighbours in enumerate(near):
-        earlier = [j for j in neighbours if j < i and kept[j]]
-        kept[i] = not earlier or not (np.linalg.norm(cand[earlier] - cand[i], axis=1) < 0.5 * crad[i]).any()
+    # the pairs (i, j), j < i, of a candidate and an earlier one nearer than half its circumradius ...
+    i = np.repeat(np.arange(len(cand)), [len(n) for n in near])
+    j = np.fromiter((k for n in near for k in n), dtype=np.int64, count=len(i))
+    i, j = i[j < i], j[j < i]
+    close = np.linalg.norm(cand[j] - cand[i], axis=1) < 0.5 * crad[i]
+    i, j = i[close], j[close]
+    # ... and, in order, each candidate with such pairs is kept when none of its earlier ones was
+    kept = np.ones(len(cand), dtype=bool)
+    if len(i):
+        order = np.lexsort((j, i))
+        i, j = i[order], j[order]
+        first, last = np.searchsorted(i, np.arange(len(cand))), np.searchsorted(i, np.arange(len(cand)), side="right")
+        for k in np.unique(i).tolist():
+            kept[k] = not kept[j[first[k]:last[k]]].any()
     return cand[kept]
 
 
