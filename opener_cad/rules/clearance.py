@@ -73,8 +73,7 @@ def common(a, b):
     import cadquery as cq
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
 
-    op = BRepAlgoAPI_Common(a.wrapped, b.wrapped)
-    op.Build()
+    op = BRepAlgoAPI_Common(a.wrapped, b.wrapped)  # this constructor performs the operation (a Build() would redo it)
     if not op.IsDone():
         raise RuntimeError("OCCT could not compute the common part")
     shape = cq.Shape.cast(op.Shape())
