@@ -49,9 +49,8 @@ def occt_face_meshes(solid, tolerances: Tolerances = DEFAULT_TOLERANCES) -> list
             raise RuntimeError("OCCT left a face without triangulation")
         trsf = loc.Transformation()
         n = poly.NbNodes()
-        nodes = np.array([(q.X(), q.Y(), q.Z()) for q in (poly.Node(i).Transformed(trsf) for i in range(1, n + 1))])
-        uv = (np.array([(q.X(), q.Y()) for q in (poly.UVNode(i) for i in range(1, n + 1))])
-              if poly.HasUVNodes() else None)
+        nodes = np.array([poly.Node(i).Transformed(trsf).Coord() for i in range(1, n + 1)])
+        uv = np.array([poly.UVNode(i).Coord() for i in range(1, n + 1)]) if poly.HasUVNodes() else None
         t = np.array([poly.Triangle(i).Get() for i in range(1, poly.NbTriangles() + 1)], dtype=np.int64) - 1
         rev = face.wrapped.Orientation() == TopAbs_REVERSED
         if rev:

@@ -116,6 +116,15 @@ class _Mesh:
         self.n += 1
         return self.n - 1
 
+    def add_vertices(self, points: np.ndarray) -> np.ndarray:
+        """Append ``points`` (k, 3); their vertex ids."""
+        k = len(points)
+        if self.n + k > len(self._v):
+            self._v = np.vstack([self._v, np.empty((max(len(self._v), 64, k), 3))])
+        self._v[self.n:self.n + k] = points
+        self.n += k
+        return np.arange(self.n - k, self.n, dtype=np.int64)
+
     def split(self, a: int, b: int) -> int:
         """Split edge (a, b) at the midpoint of its chord (once); the new vertex id."""
         key = _key(a, b)
@@ -390,11 +399,9 @@ class _FaceRemesher:
 
     def to3d(self, q: np.ndarray) -> np.ndarray:
         su, sv = self.qscale
-        out = np.empty((len(q), 3))
-        for i, (x, y) in enumerate(q):
-            p = self.face.adaptor.Value(float(x / su), float(y / sv))
-            out[i] = (p.X(), p.Y(), p.Z())
-        return out
+        value = self.face.adaptor.Value
+        return np.array([value(x, y).Coord() for x, y in zip((q[:, 0] / su).tolist(), (q[:, 1] / sv).tolist())],
+                        dtype=float).reshape(-1, 3)
 
     # -- refinement ------------------------------------------------------------
 
@@ -485,9 +492,9 @@ class _FaceRemesher:
         simp = np.where(((cross < 0) == (self.winding > 0))[:, None], simp[:, [0, 2, 1]], simp)
         if not _free_edges_are(simp, segs):
             return None, False
-        new = [self.mesh.add_vertex(p) for p in self.to3d(interior)]
+        new = self.mesh.add_vertices(self.to3d(interior))
         self._stamp()
-        return np.concatenate([gid, np.array(new, dtype=np.int64)])[simp], True
+        return np.concatenate([gid, new])[simp], True
 
 
 def _in_diametral_circles(points: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
