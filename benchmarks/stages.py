@@ -4,10 +4,19 @@ bench_space print.
 Run as ``python benchmarks/stages.py build OUT``, ``python benchmarks/stages.py check`` or ``python
 benchmarks/stages.py map OUT``: it does what ``opener-cad build --out OUT`` (``opener-cad check``,
 the map of benchmarks/bench_space.py) does, with the same functions in the same order, but imports
-each library on its own first, so that every import and every stage is timed apart. It prints one
-JSON object: ``{"stages": [[name, wall s, cpu s], ...], "modules": [...]}``, the stages in order,
-and the top-level modules it has loaded (the benchmark checks that the real command loads the same
-ones).
+each library on its own first, so that every import and every stage is timed apart. A build and a
+check run in two processes as the command does (:func:`opener_cad.pipeline.build_to_folder`,
+:func:`opener_cad.pipeline.check_in_memory`).
+
+This process's stages are its wall and CPU time from start to end; waiting for the helper is a
+stage of its own. The helper's calls run meanwhile on the other core: each is timed in the
+helper (CPU), so that this process's CPU and the helper's add up to the command's. It prints one
+JSON object: ``{"stages": [[name, wall s, cpu s], ...], "helper": [[name, cpu s], ...],
+"events": [["submit" or "wait", call name, this process's CPU s so far], ...], "helper_memory":
+{...}, "modules": [...]}`` (the events give the order of the two processes' work, from which
+timing.py estimates the wall time on an idle machine; the modules are the top-level ones this
+process has loaded: the benchmark checks that the real command loads the same ones). The map
+has no helper: its "helper" and "events" are empty.
 """
 
 from __future__ import annotations
@@ -29,11 +38,12 @@ class Clock:
         self._wall, self._cpu = wall, cpu
 
 
-#: The libraries a command loads, in the order it first needs them ('check' writes no PNG: no matplotlib).
+#: The libraries this process loads before it forks the helper, in the order it first needs them:
+#: a build's helper needs no trimesh (this process loads it after the fork), a check's meshes too.
+#: The helper renders furrow.png: only it loads matplotlib.
 LIBRARIES = {
-    "build": ("typer", "numpy", "OCP", "cadquery", "scipy.spatial", "trimesh", "matplotlib.figure",
-              "matplotlib.backends.backend_agg"),
-    "check": ("typer", "numpy", "OCP", "cadquery", "scipy.spatial", "trimesh"),
+    "build": ("typer", "numpy", "OCP", "cadquery"),
+    "check": ("typer", "numpy", "OCP", "cadquery", "trimesh"),
     "map": ("typer", "numpy", "matplotlib.figure", "matplotlib.backends.backend_agg", "contourpy"),
 }
 
@@ -43,48 +53,100 @@ MAP_ARGS = ["map", "--x", "disk_angle", "--y", "disk_diameter", "--seed-baffle-t
             "--resolution", "200"]
 
 
+def timed(name: str, fn, *args):
+    """A helper's call: (name, CPU s in the helper, result); the last one also reports the helper's memory."""
+    cpu = time.process_time()
+    value = fn(*args)
+    return name, time.process_time() - cpu, _memory(), value
+
+
+def _memory() -> dict:
+    """This process's peak RSS and its private memory now (MiB), from /proc."""
+    out = {}
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                out["peak_rss_mib"] = int(line.split()[1]) / 1024
+    with open("/proc/self/smaps_rollup") as fh:
+        private = sum(int(line.split()[1]) for line in fh if line.startswith(("Private_Clean:", "Private_Dirty:")))
+    out["private_mib"] = private / 1024
+    return out
+
+
 def main() -> None:
     command = sys.argv[1]
     clock = Clock()
+    import gc
     import importlib
 
+    gc.disable()  # as opener_cad.cli.main does
     for name in LIBRARIES[command]:
         importlib.import_module(name)
-        clock.lap(f"import {name}")
+        clock.lap(f"import {name}" + (" (and scipy)" if name == "trimesh" else ""))
     import opener_cad.cli  # noqa: F401 - the CLI itself, as the command loads it
 
     if command == "map":
         return _map(clock, sys.argv[2])
     from opener_cad import pipeline
-    from opener_cad.build import mesh_parts
+    from opener_cad.build import build_result
     from opener_cad.design import Design
-    from opener_cad.furrow import furrow_figures
-    from opener_cad.mesh.mass import mass_properties
-    from opener_cad.mesh.quality import stored_quality
-    from opener_cad.parts import build_parts
-    from opener_cad.rules import check_measures, compute_measures, load_deck
+    from opener_cad.helper import Helper, allow_fork
+    from opener_cad.mesh.remesh import dem_mesh, mesh_from_arrays
+    from opener_cad.parts import PART_NAMES, build_parts
+    from opener_cad.rules import check_measures, combine_measures, load_deck
     from opener_cad.tolerances import Tolerances
 
     clock.lap("import opener_cad")
     design, tol = Design(), Tolerances()
     deck = load_deck()
     clock.lap("rule deck")
+    allow_fork()
+    helper = Helper.start()
+    if helper is None:
+        raise SystemExit("stages.py: could not fork the helper")
+    meshed_there = pipeline.HELPER_MESHES_IN_CHECK if command == "check" else ()
+    events, helper_times, memory = [], [], {}
+    start_cpu = time.process_time() - sum(s[2] for s in clock.stages)
+
+    def submit(name, fn, *args):
+        events.append(["submit", name, time.process_time() - start_cpu])
+        return name, helper.submit(timed, name, fn, *args)
+
+    def from_helper(call):
+        events.append(["wait", call[0], time.process_time() - start_cpu])
+        name, cpu, mem, value = helper.result(call[1])
+        helper_times.append([name, cpu])
+        memory.update(mem)
+        return value
+
+    calls = []
+    if meshed_there:
+        calls.append(submit("helper: kernel (parts), mesh " + ", ".join(meshed_there), pipeline._helper_meshes,
+                            design, tol, meshed_there))
+    calls.append(submit("helper: measures of the solids" + ("" if meshed_there else " (and kernel)"),
+                        pipeline._solid_measures, design, tol))
+    if command == "build":
+        calls.append(submit("helper: import matplotlib", pipeline._load_plotting))
+    clock.lap("fork the helper")
+    if "trimesh" not in sys.modules:
+        import trimesh  # noqa: F401
+
+        clock.lap("import trimesh (and scipy)")
+
     parts = build_parts(design)
     clock.lap("kernel (parts)")
-    meshes = mesh_parts(parts, tol)
-    clock.lap("mesh (DEM quality)")
-    quality = {n: stored_quality(m, tol) for n, m in meshes.items()}
-    clock.lap("mesh quality")
-    mass = {n: mass_properties(s) for n, s in parts.items()}
-    clock.lap("mass properties")
-    furrow = furrow_figures(design, meshes, tol)
-    clock.lap("furrow (41 slices)")
-    from opener_cad.build import BuildResult
-
-    result = BuildResult(design, tol, "mm", parts, meshes, quality, mass, furrow)
-    measures = compute_measures(result)
-    clock.lap("rules: measures")
-    checks = check_measures(deck, measures, design, parts, tol)
+    meshes = {name: dem_mesh(solid, tol) for name, solid in parts.items() if name not in meshed_there}
+    clock.lap("mesh (DEM quality)" + (" but " + ", ".join(meshed_there) if meshed_there else ""))
+    if meshed_there:
+        meshes.update({n: mesh_from_arrays(*a) for n, a in from_helper(calls.pop(0)).items()})
+        clock.lap("wait for the helper's meshes")
+    result = build_result(design, parts, {name: meshes[name] for name in PART_NAMES}, tol)
+    clock.lap("mesh quality, mass, furrow (41 slices)")
+    if command == "build":
+        picture = submit("helper: furrow.png", pipeline._furrow_png, result.furrow, result.design)
+    solid = from_helper(calls.pop(0))
+    clock.lap("wait for the helper's measures")
+    checks = check_measures(deck, combine_measures(result, solid), design, parts, tol)
     clock.lap("rules: verdicts and fixes")
     if command == "check":
         from opener_cad.rules.render import render
@@ -99,13 +161,17 @@ def main() -> None:
         manifest = build_manifest(result, files)
         report = build_report(result, checks, {"parts_stl": {n: f["stl"] for n, f in files.items()}})
         clock.lap("manifest and report")
-        _export(clock, pipeline, result, files, manifest, report, sys.argv[2])
-    _done(clock)
+        from_helper(calls.pop(0))  # matplotlib is loaded by now
+        _export(clock, pipeline, result, files, manifest, report, sys.argv[2], lambda: from_helper(picture))
+    helper.close()
+    clock.lap("end the helper")
+    _done(clock, helper_times, events, memory)
 
 
-def _done(clock) -> None:
+def _done(clock, helper_times=(), events=(), memory=None) -> None:
     loaded = sorted({m.split(".")[0] for m in sys.modules})
-    print(json.dumps({"stages": clock.stages, "modules": loaded}))
+    print(json.dumps({"stages": clock.stages, "helper": list(helper_times), "events": list(events),
+                      "helper_memory": memory or {}, "modules": loaded}))
     sys.stdout.flush()
     os._exit(0)  # as opener_cad.cli.main ends: no teardown of the CAD kernel's libraries
 
@@ -146,17 +212,15 @@ def _map(clock, out: str) -> None:
     _done(clock)
 
 
-def _export(clock, pipeline, result, files, manifest, report, out: str) -> None:
+def _export(clock, pipeline, result, files, manifest, report, out: str, picture) -> None:
     """pipeline.write_outputs, one exporter at a time."""
     from pathlib import Path
 
-    from opener_cad.exporters.atomic import staged_folder, write_text_atomic
+    from opener_cad.exporters.atomic import staged_folder, write_bytes_atomic, write_text_atomic
     from opener_cad.exporters.obj import write_obj
-    from opener_cad.exporters.png import write_png
     from opener_cad.exporters.step import write_assembly_step
     from opener_cad.exporters.stl import write_stl
     from opener_cad.parts import PART_COLOURS
-    from opener_cad.plots import furrow_figure
     from opener_cad.report import report_markdown
 
     with staged_folder(Path(out)) as stage:
@@ -171,7 +235,9 @@ def _export(clock, pipeline, result, files, manifest, report, out: str) -> None:
         write_assembly_step(stage / pipeline.ASSEMBLY_FILE, dict(result.parts.items()), PART_COLOURS,
                             name=result.design.name)
         clock.lap("export: STEP")
-        write_png(stage / pipeline.FURROW_PNG, furrow_figure(result.furrow, result.design))
+        png = picture()
+        clock.lap("wait for the helper's furrow.png")
+        write_bytes_atomic(stage / pipeline.FURROW_PNG, png)
         clock.lap("export: furrow.png")
         write_text_atomic(stage / pipeline.DESIGN_FILE, result.design.to_toml())
         write_text_atomic(stage / pipeline.REPORT_MD, report_markdown(report))

@@ -168,7 +168,7 @@ def build_to_folder(design: Design, out_dir: Path, *, force: bool = False, toler
 
     check_file_units(units)
     check_writable_target(Path(out_dir), force)  # fail before the expensive build
-    with _helper() as helper:
+    with _helper(("cadquery",)) as helper:  # the helper needs no trimesh: this process loads it after the fork
         outputs, picture = _build_outputs(design, tolerances or DEFAULT_TOLERANCES, units, rules, max_edge,
                                           step_parts, review, helper)
         _write_outputs(outputs, Path(out_dir), force, helper, picture)
@@ -185,7 +185,7 @@ def check_in_memory(design: Design, deck: Deck | None = None, tolerances: Tolera
     from .rules import check_build_measured, check_design
 
     tolerances = tolerances or DEFAULT_TOLERANCES
-    with _helper() as helper:
+    with _helper(("cadquery", "trimesh")) as helper:  # the helper meshes too
         if helper is None:
             return check_design(design, deck, tolerances, with_fixes)
         meshing = helper.submit(_helper_meshes, design, tolerances, HELPER_MESHES_IN_CHECK)
@@ -204,12 +204,16 @@ HELPER_MESHES_IN_CHECK = ("disk_right",)
 
 
 @contextlib.contextmanager
-def _helper() -> Iterator[Helper | None]:
+def _helper(libraries: tuple[str, ...]) -> Iterator[Helper | None]:
     """A helper process for the second core, or None when this process may not fork one (see
-    :mod:`opener_cad.helper`); ended and reaped when the block ends, however it ends."""
-    import cadquery  # noqa: F401 - loaded before the fork: both processes have them at no cost
-    import trimesh  # noqa: F401 - (and scipy with it)
+    :mod:`opener_cad.helper`); ended and reaped when the block ends, however it ends.
 
+    ``libraries`` are imported before the fork, so that both processes have them at no cost
+    (CadQuery always; trimesh, and scipy with it, when the helper meshes)."""
+    import importlib
+
+    for name in libraries:
+        importlib.import_module(name)
     helper = Helper.start()
     try:
         yield helper
