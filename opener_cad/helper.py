@@ -10,7 +10,8 @@ that has run an OCCT boolean can inherit one of its workers' locks held and hang
 :mod:`opener_cad.doe.batch`). Importing OCP and CadQuery starts none. So a process may fork
 a helper only when it says it has run no kernel operation yet (:func:`allow_fork`, which
 ``opener_cad.cli.main`` calls first thing), and only once: :meth:`Helper.start` returns None
-otherwise, and the caller does the work itself.
+otherwise, and the caller does the work itself. It returns None too when the process may run
+on one core only (``taskset``, a cpuset): there the helper could only compete with its caller.
 
 Nothing a helper does can change a result or an error message: a call that fails in the
 helper (it raised, its result could not be sent, the helper died or stopped making
@@ -41,6 +42,11 @@ def allow_fork() -> None:
     _fork_allowed = hasattr(os, "fork") and sys.platform.startswith("linux")
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity: ``taskset``, a cgroup's cpuset)."""
+    return len(os.sched_getaffinity(0))
+
+
 class Helper:
     """A forked child that runs ``fn(*args)`` calls in order (``fn`` a module-level function, the
     arguments and results picklable); :meth:`result` falls back to running a call here."""
@@ -54,11 +60,14 @@ class Helper:
 
     @classmethod
     def start(cls) -> Helper | None:
-        """Fork the helper now, or None when this process may not fork (see :func:`allow_fork`)."""
+        """Fork the helper now, or None when this process may not fork (see :func:`allow_fork`) or may
+        run on one core only (a helper would then only add its own cost: the caller does the work)."""
         global _fork_allowed
         if not _fork_allowed:
             return None
         _fork_allowed = False
+        if usable_cores() < 2:
+            return None
         down_r, down_w = os.pipe()
         up_r, up_w = os.pipe()
         sys.stdout.flush()

@@ -14,11 +14,12 @@ import subprocess
 import sys
 import textwrap
 import time
+from pathlib import Path
 
 import pytest
 
 from opener_cad.design import Design
-from opener_cad.rules import check_design
+from opener_cad.rules import check_design, load_deck
 from opener_cad.rules.render import render
 
 
@@ -100,6 +101,27 @@ def test_a_call_the_helper_cannot_finish_is_run_here(trouble, later_here):
     assert (out["values"][1] == out["parent"]) == later_here
 
 
+def test_no_helper_on_one_core():
+    """On one core (taskset, a cpuset) no helper is forked: the caller does the work."""
+    out = run_script(PRELUDE + """
+    os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    H.allow_fork()
+    h = H.Helper.start()
+    print(json.dumps({"helper": h is not None, "cores": H.usable_cores()}))
+    """)
+    assert out == {"helper": False, "cores": 1}
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores to compare with and without")
+def test_check_on_one_core_gives_what_it_gives_on_two(tmp_path):
+    deck = Path(__file__).resolve().parents[1] / "rules" / "default.toml"
+    args = ("check", "--format", "json", "--disk-angle", "9 deg", "--rules", str(deck))
+    one = _cli(*args, cwd=tmp_path, cores=1)
+    two = _cli(*args, cwd=tmp_path)
+    assert one.returncode == two.returncode == 1, one.stderr + two.stderr
+    assert one.stdout == two.stdout and one.stderr == two.stderr
+
+
 def test_a_stuck_helper_is_given_up():
     out = run_script(PRELUDE + """
     H.STUCK_SECONDS = 2.0
@@ -142,18 +164,21 @@ def test_the_helper_dies_with_its_parent():
         proc.wait()
 
 
-def _cli(*args, cwd):
+def _cli(*args, cwd, cores=None):
+    """The real command line in a fresh process (on its first ``cores`` cores when given)."""
+    first = sorted(os.sched_getaffinity(0))[:cores] if cores else None
     return subprocess.run([sys.executable, "-m", "opener_cad.cli", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
+                          cwd=cwd, timeout=300, preexec_fn=(lambda: os.sched_setaffinity(0, first)) if first else None)
 
 
 @pytest.mark.parametrize("angle", [9.0, 1e-9])
 def test_check_gives_the_same_verdicts_with_the_helper_as_without(tmp_path, angle):
     """The command line's check (helper: a mesh and the exact measures on the second core) against
     check_design in this process (no helper): designs that fail rules, with interference and fixes."""
-    done = _cli("check", "--format", "json", "--disk-angle", f"{angle:g} deg", cwd=tmp_path)
+    deck = Path(__file__).resolve().parents[1] / "rules" / "default.toml"  # the same file (and path) both ways
+    done = _cli("check", "--format", "json", "--disk-angle", f"{angle:g} deg", "--rules", str(deck), cwd=tmp_path)
     assert done.returncode == 1, done.stderr
-    assert done.stdout == render(check_design(Design(disk_angle=angle)), "json")
+    assert done.stdout == render(check_design(Design(disk_angle=angle), load_deck(deck)), "json")
 
 
 def test_build_writes_the_same_files_with_the_helper_as_without(tmp_path):
