@@ -2,9 +2,17 @@
 
 The whole command is the real ``opener-cad`` in a subprocess, best of N by wall time, with
 its CPU time (user + sys) and peak memory (max RSS) from the kernel's accounting of that
-child. The parts are ``benchmarks/stages.py`` in N fresh processes (the run with the
-smallest total is shown): interpreter start-up, each library's import, each stage; what
-the stages do not account for is printed as its own line, so the parts sum to the whole.
+child: its CPU time includes its helper process's (reaped before it ends), its max RSS is
+that of the larger of the two. The parts are ``benchmarks/stages.py`` in N fresh processes
+(the run with the smallest total is shown): interpreter start-up, each library's import,
+each stage of the command's own process (wall and CPU), and each call of its helper (CPU,
+on the other core meanwhile); what the stages do not account for is printed as its own
+line, so the parts sum to the whole.
+
+On a shared machine the wall times are inflated by other work, and so, less, are the CPU
+times. :func:`idle_wall` estimates the wall time on an idle 2-core machine from the CPU
+times: each process as fast as its CPU time says, the command's process waiting for its
+helper where the helper's calls, in order, would not have been done yet.
 """
 
 from __future__ import annotations
@@ -69,11 +77,27 @@ def modules_of_the_command(command: list[str]) -> set[str]:
     """Top-level modules the real command has loaded when it ends."""
     tmp = Path(tempfile.mkdtemp())
     args = [a.replace("{out}", str(tmp / "modules")) for a in command]
-    code = ("import sys, json\nsys.argv = ['opener-cad'] + %r\nfrom opener_cad.cli import app\n"
+    code = ("import gc, sys, json\ngc.disable()\nsys.argv = ['opener-cad'] + %r\n"
+            "from opener_cad.helper import allow_fork\nallow_fork()  # as opener_cad.cli.main does\n"
+            "from opener_cad.cli import app\n"
             "try:\n    app()\nexcept SystemExit:\n    pass\n"
             "print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))" % args)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     return set(json.loads(done.stdout.strip().splitlines()[-1]))
+
+
+def idle_wall(start_cpu: float, parts: dict) -> tuple[float, float]:
+    """(estimated wall s on an idle machine, of it waiting for the helper) from a stage run's CPU times."""
+    helper_cpu = dict(parts["helper"])
+    free, ends, waited = None, {}, 0.0
+    for kind, name, cpu in parts["events"]:
+        now = cpu + waited  # this process's time line: its CPU and its waits so far
+        if kind == "submit":
+            start = now if free is None else max(free, now)
+            free = ends[name] = start + helper_cpu[name]
+        elif ends[name] > now:
+            waited += ends[name] - now
+    return start_cpu + sum(s[2] for s in parts["stages"]) + waited, waited
 
 
 def report(title: str, command: list[str], stage_command: str, repeat: int, targets: dict) -> None:
@@ -92,15 +116,30 @@ def report(title: str, command: list[str], stage_command: str, repeat: int, targ
     rows = [("interpreter start-up (python -c pass)", start["wall"], start["cpu"])]
     rows += [(name, wall, cpu) for name, wall, cpu in parts["stages"]]
     for name, wall, cpu in rows:
-        print(f"{name:<40} {wall:>8.3f} {cpu:>8.3f}")
+        print(f"{name:<46} {wall:>8.3f} {cpu:>8.3f}")
+    for name, cpu in parts["helper"]:
+        print(f"{name:<46} {'-':>8} {cpu:>8.3f}")
     total_wall = sum(r[1] for r in rows)
-    total_cpu = sum(r[2] for r in rows)
-    print(f"{'not in any stage (process exit, ...)':<40} {parts['wall'] - total_wall:>8.3f} "
+    total_cpu = sum(r[2] for r in rows) + sum(cpu for _, cpu in parts["helper"])
+    print(f"{'not in any stage (process exit, ...)':<46} {parts['wall'] - total_wall:>8.3f} "
           f"{parts['cpu'] - total_cpu:>8.3f}")
-    print(f"{'sum: the stage run, whole':<40} {parts['wall']:>8.3f} {parts['cpu']:>8.3f}   "
+    print(f"{'sum: the stage run, whole':<46} {parts['wall']:>8.3f} {parts['cpu']:>8.3f}   "
           f"(max RSS {parts['max_rss_mib']:.0f} MiB)")
     imports = sum(r[1] for r in rows if r[0].startswith("import "))
     print(f"of which imports {imports:.3f} s wall; the real command took {whole['wall']:.3f} s")
+    if parts["helper"]:
+        own = start["cpu"] + sum(r[2] for r in rows[1:])
+        estimate, waited = idle_wall(start["cpu"], parts)
+        print(f"the command's own process: {own:.3f} s CPU; its helper (the lines 'helper: ...', on the other "
+              f"core meanwhile): {sum(cpu for _, cpu in parts['helper']):.3f} s CPU")
+        print(f"estimated (not measured) wall on an idle 2-core machine: {estimate:.2f} s (the own process's "
+              f"CPU time and {waited:.2f} s of waiting for the helper that the CPU times imply)")
+    mem = parts.get("helper_memory", {})
+    if mem:
+        print(f"memory: the larger process's max RSS {whole['max_rss_mib']:.0f} MiB (the command's own); the "
+              f"helper's max RSS {mem['peak_rss_mib']:.0f} MiB, of it private {mem['private_mib']:.0f} MiB at its "
+              f"last call (the rest is shared with the command's process): about "
+              f"{whole['max_rss_mib'] + mem['private_mib']:.0f} MiB for the two")
     extra = modules_of_the_command(command) - set(parts["modules"])
     print("modules the command loads that the stage run did not: " + (", ".join(sorted(extra)) or "none"))
     print()
