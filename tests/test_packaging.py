@@ -32,6 +32,31 @@ def test_every_subpackage_and_data_folder_is_listed_in_pyproject():
     assert (ROOT / "rules" / "default.toml").is_file()
 
 
+#: Modules the package imports that come with a declared dependency rather than as one of their own:
+#: the CAD kernel's bindings and VTK with CadQuery (which pins them), click inside typer.
+BROUGHT_BY = {"OCP": "cadquery", "vtkmodules": "cadquery", "click": "typer"}
+
+
+def test_every_library_the_package_imports_is_a_declared_dependency():
+    """An import of a library that is installed only as another one's dependency (contourpy through
+    matplotlib) breaks when that one stops needing it: each must be declared in pyproject.toml."""
+    import ast
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    declared = {re.split(r"[\s<>=!~\[;]", d, maxsplit=1)[0].lower() for d in project["dependencies"]}
+    imported = set()
+    for path in (ROOT / "opener_cad").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                imported |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                imported.add(node.module.split(".")[0])
+    third_party = imported - set(sys.stdlib_module_names) - {"opener_cad"}
+    undeclared = {m for m in third_party if BROUGHT_BY.get(m, m).lower() not in declared}
+    assert not undeclared, sorted(undeclared)
+    assert set(BROUGHT_BY.values()) <= declared
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     """(wheel, pip's output): the wheel built the way `pip install .` builds it, from a copy of the sources
