@@ -102,3 +102,15 @@ class RenderError(OpenerError, RuntimeError):
         need = f"; VTK renders through EGL, which on Debian needs the packages {' '.join(self.packages)}" \
             if self.packages else ""
         super().__init__(f"cannot render off-screen: {reason}{need} (see docs/review.md)")
+
+
+class EngineError(RuntimeError):
+    """A simulation engine (LIGGGHTS) failed on a deck that was valid input: lost atoms, a mesh error, a crash.
+
+    Not an :class:`OpenerError` (the input was fine): the CLI turns it into one line naming the run and
+    the log, and exit code 1. Attributes: ``reason`` (what happened), ``log`` (the log file to read)."""
+
+    def __init__(self, reason: str, log: str):
+        self.reason = reason
+        self.log = log
+        super().__init__(f"{reason}; see {log}")

@@ -8,7 +8,8 @@ A soil file holds named sections of constants, each written as
     description = "..."
     [mechanics]                     # read by `opener-cad forces` (opener_cad/forces)
     cohesion = { value = "15 kPa", source = "...", judgement = true }
-    [dem]                           # read by the DEM work, with its own keys
+    [dem]                           # read by `opener-cad dem run` (opener_cad/dem/soilmodel.py)
+    contact_model = "..."           # a line of text, declared as such (kind TEXT) by its reader
     [dem.calibration]               # a free-form sub-table, declared as such by its reader
 
 Each reader passes the schema of the sections it reads (``load_soil(path, sections={"mechanics":
@@ -36,6 +37,8 @@ TOP_KEYS = ("format", "name", "description")
 ENTRY_KEYS = ("value", "source", "judgement", "calibrated", "note")
 #: The kind of a :class:`SoilKey` that is a free-form sub-table (``[dem.calibration]``), kept as read.
 TABLE = "table"
+#: The kind of a :class:`SoilKey` that is a line of text (``contact_model = "..."``), kept as read.
+TEXT = "text"
 
 
 class SoilFileError(InputFileError):
@@ -53,7 +56,7 @@ class SoilKey:
 
     @property
     def unit(self) -> str:
-        return "" if self.kind == TABLE else KINDS[self.kind].unit
+        return "" if self.kind in (TABLE, TEXT) else KINDS[self.kind].unit
 
 
 @dataclass(frozen=True)
@@ -80,6 +83,7 @@ class Soil:
     sha256: str
     sections: Mapping[str, Mapping[str, SoilConstant]]  # the requested sections, checked
     tables: Mapping[str, Mapping[str, object]] = field(default_factory=dict)  # 'dem.calibration' -> as read
+    texts: Mapping[str, str] = field(default_factory=dict)  # 'dem.contact_model' -> the text
     other: Mapping[str, Mapping[str, object]] = field(default_factory=dict)  # sections not requested, as read
 
     def section(self, name: str) -> Mapping[str, SoilConstant]:
@@ -87,6 +91,14 @@ class Soil:
 
     def value(self, section: str, key: str) -> float:
         return self.sections[section][key].magnitude
+
+    def text(self, section: str, key: str) -> str:
+        return self.texts[f"{section}.{key}"]
+
+    def line(self, section: str, key: str) -> int | None:
+        """The line of a constant of a requested section (None for a text or a table)."""
+        c = self.sections.get(section, {}).get(key)
+        return c.line if c is not None else None
 
     def provenance(self) -> dict:
         return {"name": self.name, "path": self.path, "sha256": self.sha256}
@@ -137,6 +149,7 @@ def load_soil(name_or_path: str | Path | None = None,
     schema = {sec: {k.name: k for k in keys} for sec, keys in (sections or {}).items()}
     checked: dict[str, dict[str, SoilConstant]] = {}
     tables: dict[str, Mapping[str, object]] = {}
+    texts: dict[str, str] = {}
     for sec, declared in schema.items():
         table = data.get(sec)
         if not isinstance(table, dict):
@@ -153,6 +166,11 @@ def load_soil(name_or_path: str | Path | None = None,
                     raise err(f"[{sec}] {key}: expected a table [{sec}.{key}]", sec, key)
                 tables[f"{sec}.{key}"] = entry
                 continue
+            if spec.kind == TEXT:
+                if not isinstance(entry, str) or not entry.strip():
+                    raise err(f"[{sec}] {key}: expected text in quotes ({spec.meaning})", sec, key)
+                texts[f"{sec}.{key}"] = entry.strip()
+                continue
             checked[sec][key] = _constant(sec, key, entry, spec, lambda reason: err(reason, sec, key),
                                           lines.line((sec,), key))
         missing = [k for k in declared.values() if k.required and k.name not in table]
@@ -162,11 +180,13 @@ def load_soil(name_or_path: str | Path | None = None,
     other = {sec: table for sec, table in data.items() if isinstance(table, dict) and sec not in schema}
     return Soil(name=str(data.get("name") or path.stem), description=str(data.get("description", "")),
                 path=shown, sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(), sections=checked,
-                tables=tables, other=other)
+                tables=tables, texts=texts, other=other)
 
 
 def _kind_words(spec: SoilKey) -> str:
-    return "a table" if spec.kind == TABLE else KINDS[spec.kind].example
+    if spec.kind in (TABLE, TEXT):
+        return f"a {spec.kind}"
+    return KINDS[spec.kind].example
 
 
 def _constant(section: str, key: str, entry, spec: SoilKey, err, line: int | None) -> SoilConstant:

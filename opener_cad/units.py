@@ -39,6 +39,10 @@ KINDS: dict[str, Kind] = {
     "density": Kind("kg/m^3", "kilogram / meter ** 3", "[mass] / [length] ** 3",
                     "a density such as '1450 kg/m^3' or '1.45 g/cm^3'"),
     "speed": Kind("m/s", "meter / second", "[length] / [time]", "a speed such as '1.5 m/s' or '5.4 km/h'"),
+    "energy_density": Kind("J/m^3", "joule / meter ** 3", "[mass] / [length] / [time] ** 2",
+                           "an energy density such as '1.5e6 J/m^3' or '1.5 MJ/m^3'"),
+    "force": Kind("N", "newton", "[mass] * [length] / [time] ** 2", "a force such as '391.2 N' or '0.4 kN'"),
+    "time": Kind("s", "second", "[time]", "a time such as '0.35 s' or '20 ms'"),
 }
 
 #: The units pint treats as dimensionless that are angles (pint has no angle dimension).
@@ -83,7 +87,10 @@ _IN_UNIT = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za
 #: Other spellings the fast path reads, by kind: the unit and its exact factor to the internal unit
 #: (decimal prefixes of the soil files' units; pint reads every other unit).
 FAST_UNITS: dict[str, dict[str, float]] = {
-    "pressure": {"kPa": 1e3, "MPa": 1e6},
+    "pressure": {"kPa": 1e3, "MPa": 1e6, "GPa": 1e9},
+    "energy_density": {"MJ/m^3": 1e6, "kJ/m^3": 1e3},
+    "force": {"kN": 1e3},
+    "time": {"ms": 1e-3},
     "density": {"g/cm^3": 1e3},
     "speed": {"km/h": 1 / 3.6},
 }

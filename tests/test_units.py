@@ -55,7 +55,7 @@ def test_fast_path_leaves_other_units_to_pint():
     assert in_internal_unit("mm", "mm") is None
 
 
-@pytest.mark.parametrize("kind", ["pressure", "density", "speed"])
+@pytest.mark.parametrize("kind", ["pressure", "density", "speed", "energy_density", "force", "time"])
 def test_fast_path_for_the_soil_units_agrees_with_pint(kind):
     """Each spelling of FAST_UNITS (and the internal unit itself) reads as pint reads it."""
     from opener_cad.units import FAST_UNITS, KINDS, registry, to_internal

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 from typer.core import TyperGroup
 
-from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, UnitsOption, build_into_folder,
-                     positive_length, run_guarded)
+from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, SoilOption, UnitsOption,
+                     build_into_folder, fail, positive_length, run_guarded)
 
 try:  # typer >= 0.2x vendors click as typer._click
     from typer import _click as click
@@ -17,7 +18,7 @@ except ImportError:  # pragma: no cover - older typer on click
     import click
 
 ENGINES = ("liggghts",)
-COMMANDS = ("export", "check") + ENGINES
+COMMANDS = ("export", "check", "run", "calibrate") + ENGINES
 
 
 class _OneLineGroup(TyperGroup):
@@ -131,3 +132,185 @@ def liggghts_command(
     typer.echo(f"run: cd {folder} && liggghts -in in.opener   (or: mpirun -np N liggghts -in in.opener)")
     typer.echo(f"forces and torques per part: forces.txt, every {plan.output_every} steps "
                "(N, N m about the moving reference point, m)")
+
+
+# ----------------------------------------------------------------------------
+# dem run: a pass through a consolidated soil bed in LIGGGHTS
+
+RUN_TARGET = ("DIR|DESIGN.toml", "a build folder (run its opener) or a TOML design file (build it into --out "
+              "first, as 'opener-cad build'); none: the default design with the design options")
+BinOption = Annotated[Optional[str], typer.Option(
+    "--bin", metavar="BIN", show_default=False,
+    help="soil bin: reduced (800 x 200 x 100 mm, the default on 2 cores), full (the paper's 1500 x 500 x 200 mm), "
+         "tiny (550 x 150 x 80 mm, for tests), or a size such as '1000 x 300 x 120 mm'")]
+ScaleOption = Annotated[Optional[float], typer.Option(
+    "--scale", help="instead of --bin: the paper's full bin shrunk by this factor, in (0, 1]", show_default=False)]
+DiameterOption = Annotated[Optional[str], typer.Option(
+    "--particle-diameter", metavar="LENGTH", show_default=False,
+    help="soil sphere diameter, a length [default: the soil file's, 10 mm]")]
+NpOption = Annotated[Optional[int], typer.Option(
+    "--np", help="MPI processes [default: the machine's cores; $OPENER_CAD_MPI_LAUNCHER, when set, starts the "
+                 "engine instead]", show_default=False)]
+SeedOption = Annotated[int, typer.Option("--seed", help="seed of the bed's lattice jitter (the seed varies the bed)")]
+StepsOption = Annotated[Optional[int], typer.Option(
+    "--steps", help="cap on the motion's time steps [default: until the opener is 60 mm from the far wall]",
+    show_default=False)]
+BedsOption = Annotated[Optional[Path], typer.Option(
+    "--beds", help="bed cache folder [default outputs/dem-beds]", show_default=False)]
+
+#: The mesh deflection of a design that `dem run` builds (unless --tolerance is given): the 10 mm spheres
+#: cannot feel 0.5 mm, and the moving meshes' cost grows with their triangles (docs/dem.md).
+DEM_MESH_DEFLECTION = "0.5 mm"
+#: Simulated time between two VTK dumps with --dump (s).
+DUMP_INTERVAL_S = 0.01
+
+
+def _bin_of(bin_text: Optional[str], scale: Optional[float]):
+    from ..dem.soilbin import BINS, SoilBin, parse_bin
+    from ..errors import ParameterError
+
+    if scale is not None:
+        if bin_text is not None:
+            raise ParameterError("scale", scale, "give --bin or --scale, not both")
+        if not (0 < scale <= 1):
+            raise ParameterError("scale", scale, "must lie in (0, 1] (1 is the paper's 1500 x 500 x 200 mm bin)")
+        full = BINS["full"]
+        return f"scale{scale:g}", SoilBin(full.length_mm * scale, full.width_mm * scale, full.depth_mm * scale)
+    return parse_bin(bin_text)
+
+
+def _soil_of(soil: Optional[str], particle_diameter: Optional[str]):
+    from ..dem.soilmodel import load_dem_soil
+
+    dem_soil, loaded = load_dem_soil(soil)
+    d = positive_length(particle_diameter, "particle_diameter")
+    if d is not None:
+        from ..errors import ParameterError
+
+        if not (1.0 <= d <= 50.0):
+            raise ParameterError("particle_diameter", particle_diameter, "must lie in [1 mm, 50 mm]")
+        dem_soil = dem_soil.with_diameter(d * 1e-3)
+    return dem_soil, loaded
+
+
+def _run_folder(design: DesignOptions, out: Optional[Path], force: bool) -> Path:
+    """The build folder to run: the one given, or the design built into --out (an existing build of the same
+    design is reused)."""
+    target = design.file
+    if target is not None and target.is_dir():
+        given = design.flags_given() + (["--out"] if out is not None else [])
+        if given:
+            fail(f"{', '.join(given)}: design options apply when building a design, not to the build folder {target}")
+        return target
+    if target is not None and not target.is_file():
+        fail(f"{target}: no such build folder or design file")
+    if design.tolerance is None:  # a DEM mesh: 0.5 mm is d/20 of the default spheres
+        design = dataclasses.replace(design, tolerance=DEM_MESH_DEFLECTION)
+    d = design.design()
+    folder = out if out is not None else Path("outputs") / d.name
+    if (folder / "manifest.json").is_file() and (folder / "design.toml").is_file():
+        if (folder / "design.toml").read_text() == d.to_toml() and _same_tolerance(folder, design):
+            return folder
+        if not force:
+            from ..errors import OutputExistsError
+
+            raise OutputExistsError(str(folder))
+    build_into_folder(design, folder, force, "mm")
+    return folder
+
+
+def _same_tolerance(folder: Path, design: DesignOptions) -> bool:
+    import json
+
+    try:
+        built = json.loads((folder / "report.json").read_text())["tolerances"]["mesh_deflection_mm"]
+    except (OSError, ValueError, KeyError):
+        return False
+    return abs(built - design.tolerances().mesh_deflection) < 1e-12
+
+
+class _Bars:
+    """One progress bar of simulated time per stage (bed settling, bed consolidation, pass), on stderr."""
+
+    def __init__(self):
+        self.stage, self.bar, self.done = None, None, 0
+
+    def __call__(self, stage: str, done_s: float, total_s: float) -> None:
+        import sys
+
+        if stage != self.stage:
+            self.close()
+            self.stage, self.done = stage, 0
+            self.bar = typer.progressbar(length=1000, label=f"{stage} ({total_s:.3f} s simulated)", file=sys.stderr,
+                                         show_eta=True)
+            self.bar.__enter__()
+        n = int(1000 * done_s / total_s) if total_s else 1000
+        if n > self.done:
+            self.bar.update(n - self.done)
+            self.done = n
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+            self.bar = None
+
+
+@group.command("run", design=True, file_argument=RUN_TARGET)
+def run_command(
+    design: DesignOptions,
+    out: OutFolderOption = None,
+    soil: SoilOption = None,
+    bin_text: BinOption = None,
+    scale: ScaleOption = None,
+    particle_diameter: DiameterOption = None,
+    np_: NpOption = None,
+    seed: SeedOption = 10007,
+    steps: StepsOption = None,
+    dump: Annotated[bool, typer.Option("--dump", help=f"VTK dumps of the particles (and STL snapshots of the "
+                                       f"opener) every {DUMP_INTERVAL_S:g} s, in DIR/dem/<run-id>/post/")] = False,
+    run_id: Annotated[Optional[str], typer.Option("--run-id", help="run folder name [default <bin>-seed<seed>-<soil>]",
+                                                  show_default=False)] = None,
+    beds: BedsOption = None,
+    force: ForceOption = False,
+) -> None:
+    """Run the opener through a DEM soil bin in LIGGGHTS: Y1 (resistance), Y2 (depth stability) in DIR/dem/<run-id>/.
+
+    Writes the deck, the engine's log, forces.txt, forces.png, furrow.png and, last, result.json.
+    Exit 0: done; 1: LIGGGHTS failed (one line naming the run and its log; no result.json); 2: bad input.
+    """
+    import os
+
+    from ..errors import EngineError
+
+    bars = _Bars()
+
+    def run():
+        from ..dem.run import DEFAULT_BEDS, RunOptions, run_pass
+
+        dem_soil, loaded = _soil_of(soil, particle_diameter)
+        name, b = _bin_of(bin_text, scale)
+        n = np_ if np_ is not None else (os.cpu_count() or 1)
+        dump_every = 0
+        if dump:
+            dump_every = max(1, int(round(DUMP_INTERVAL_S / dem_soil.timestep())))
+        options = RunOptions(name, b, seed=seed, np=n, steps=steps, dump_every=dump_every, run_id=run_id,
+                             force=force, beds_dir=beds if beds is not None else DEFAULT_BEDS)
+        folder = _run_folder(design, out, force)
+        return run_pass(folder, dem_soil, options, bars, soil_file=loaded.provenance())
+
+    try:
+        run_dir, r = run_guarded(run)
+    except EngineError as exc:
+        bars.close()
+        fail(f"dem run {run_id or 'of ' + str(design.file or 'the design')}: {exc}", 1)
+    bars.close()
+    typer.echo(f"wrote {run_dir}/: result.json, forces.txt, forces.png, furrow.png, in.pass, log.liggghts")
+    typer.echo(f"Y1 = {r['Y1_resistance_N']:.1f} ± {r['Y1_se_N']:.1f} N (steady window {r['Y1_window_s'][0]:.3f}-"
+               f"{r['Y1_window_s'][1]:.3f} s, SE of {r['Y1_batches']} batch means); Fz = {r['Fz_N']:.1f} N")
+    depths = ", ".join(f"{h:.1f}" for h in r["furrow_depths_mm"])
+    typer.echo(f"Y2 = {r['Y2_stability_pct']:.1f} % (depths {depths} mm; mean {r['furrow_depth_mean_mm']:.1f} mm, "
+               f"S {r['furrow_depth_S_mm']:.1f} mm)")
+    bed = "reused" if r["bed"]["reused"] else f"made in {r['bed']['made_wall_s']:.0f} s"
+    typer.echo(f"{r['particles']} particles, dt {r['timestep_s']:.3g} s, {r['steps']['total']} steps, "
+               f"pass {r['pass_wall_time_s']:.0f} s wall ({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s), "
+               f"bed {bed}; np {r['np']}, seed {r['seed']}, soil {r['soil']['name']} ({r['soil']['sha256'][:12]})")

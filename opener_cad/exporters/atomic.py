@@ -131,18 +131,26 @@ def check_writable_target(out_dir: Path, force: bool) -> None:
     _check_parent_writable(out_dir)
 
 
+def remove_folder(path: Path) -> None:
+    """Remove a folder this program staged and abandoned (a killed run's ``.<name>.*.partial``)."""
+    shutil.rmtree(path, ignore_errors=True)
+
+
 @contextlib.contextmanager
-def staged_folder(out_dir: Path, force: bool = False) -> Iterator[Path]:
+def staged_folder(out_dir: Path, force: bool = False, tag: str | None = None) -> Iterator[Path]:
     """A temporary folder beside ``out_dir`` that replaces it only when the block succeeds.
 
     On any error the temporary folder is removed and ``out_dir`` (if it existed)
-    is left as it was.
+    is left as it was. ``tag`` goes into the temporary folder's name,
+    ``.<name>.<tag>.<random>.partial`` (``dem run`` puts its process id there, to find the
+    folders of killed runs).
     """
     out_dir = Path(out_dir)
     check_writable_target(out_dir, force)
     try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".partial", dir=out_dir.parent))
+        prefix = f".{out_dir.name}.{tag}." if tag else f".{out_dir.name}."
+        stage = Path(tempfile.mkdtemp(prefix=prefix, suffix=".partial", dir=out_dir.parent))
         publish_mode(stage, directory=True)
     except OSError as exc:
         raise OutputError(str(out_dir), exc.strerror or str(exc)) from None

@@ -1,0 +1,137 @@
+"""Starting LIGGGHTS on a deck, following its progress, and telling a failed run from a finished one.
+
+The command: ``shlex.split($OPENER_CAD_MPI_LAUNCHER) + [liggghts, -in, deck, -log, log]`` when that
+variable is set (``srun``, ``mpirun --allow-run-as-root -np 2``: the launcher owns the process
+count), else ``mpirun [--allow-run-as-root] -np N liggghts ...`` for N > 1 and plain ``liggghts``
+for N = 1. The engine is ``$OPENER_CAD_LIGGGHTS`` or ``liggghts`` on PATH.
+
+LIGGGHTS writes its log itself (``-log``); its screen output is read here line by line: the thermo
+lines give the step reached (the progress), the banner the engine's version, the ``Loop time``
+lines the particle-steps of each run. A run has failed when the process exits non-zero, when it
+prints ``ERROR`` (LIGGGHTS exits 0 after some errors) or when atoms were lost; the warnings that
+the contact model is outside Debian's compiled whitelist (``epsd2``: the generic, slower code path
+is used) are expected and are not failures.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import resource
+import shlex
+import shutil
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ..errors import EngineError
+
+LAUNCHER_ENV = "OPENER_CAD_MPI_LAUNCHER"
+ENGINE_ENV = "OPENER_CAD_LIGGGHTS"
+
+_THERMO = re.compile(r"^\s*(\d+)\s+(\d+)\s+[-+0-9.eE]+")
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+_VERSION = re.compile(r"LIGGGHTS \(Version ([^,)]+)")
+_ERROR = re.compile(r"^\s*(ERROR|MPI_ABORT|Segmentation fault|\[.*\] \*\*\* Process received signal)")
+_LOST = re.compile(r"Lost atoms|lost atoms", re.IGNORECASE)
+
+
+@dataclass
+class EngineRun:
+    """What one LIGGGHTS process did."""
+
+    command: list
+    returncode: int
+    wall_s: float
+    cpu_s: float  # user + system of the children (the engine processes, when the launcher is local)
+    version: str
+    loop_s: float  # LIGGGHTS' own loop time, summed over the deck's runs
+    particle_steps: float  # sum over runs of steps x atoms
+    steps: int
+    atoms_first: int
+    atoms_last: int
+    errors: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+
+
+def engine_path() -> str:
+    """The LIGGGHTS executable ($OPENER_CAD_LIGGGHTS or liggghts on PATH); an EngineError without one."""
+    exe = os.environ.get(ENGINE_ENV) or shutil.which("liggghts")
+    if not exe:
+        raise EngineError("no LIGGGHTS executable: install Debian's 'liggghts' or set " + ENGINE_ENV, "(no log)")
+    return exe
+
+
+def command(deck: str, log: str, np: int) -> list[str]:
+    """The command line that runs ``deck`` (module docstring)."""
+    exe = engine_path()
+    tail = [exe, "-in", deck, "-log", log]
+    launcher = os.environ.get(LAUNCHER_ENV, "").strip()
+    if launcher:
+        return shlex.split(launcher) + tail
+    if np <= 1:
+        return tail
+    mpirun = ["mpirun"] + (["--allow-run-as-root"] if hasattr(os, "geteuid") and os.geteuid() == 0 else [])
+    return mpirun + ["-np", str(np)] + tail
+
+
+def run_deck(folder: Path, deck: str, log: str, np: int, total_steps: int,
+             progress: Callable[[int], None] | None = None, first_step: int = 0) -> EngineRun:
+    """Run ``deck`` in ``folder``; ``progress(step)`` after each thermo line (steps from ``first_step``, the
+    deck's first step number). Raises :class:`EngineError` when the run failed (module docstring)."""
+    cmd = command(deck, log, np)
+    log_path = str(Path(folder) / log)
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    version, errors, warnings = "", [], []
+    loop_s = ps = 0.0
+    steps = 0
+    atoms = []
+    try:
+        proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                bufsize=1, errors="replace")
+    except OSError as exc:
+        raise EngineError(f"cannot start {cmd[0]} ({exc.strerror or exc})", log_path) from None
+    try:
+        for line in proc.stdout:
+            m = _THERMO.match(line)
+            if m:
+                atoms.append(int(m.group(2)))
+                if progress is not None:
+                    progress(max(0, int(m.group(1)) - first_step))
+                continue
+            if not version:
+                v = _VERSION.search(line)
+                if v:
+                    version = v.group(1).strip()
+            lm = _LOOP.search(line)
+            if lm:
+                loop_s += float(lm.group(1))
+                steps += int(lm.group(3))
+                ps += int(lm.group(3)) * int(lm.group(4))
+                atoms.append(int(lm.group(4)))
+            if _ERROR.match(line) or _LOST.search(line):
+                errors.append(line.strip())
+            elif line.startswith("WARNING"):
+                warnings.append(line.strip())
+        proc.wait()
+    except BaseException:
+        proc.kill()
+        proc.wait()
+        raise
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    run = EngineRun(cmd, proc.returncode, wall, cpu, version, loop_s, ps, steps, atoms[0] if atoms else 0,
+                    atoms[-1] if atoms else 0, errors, sorted(set(warnings)))
+    if errors:
+        raise EngineError(f"LIGGGHTS failed: {errors[0][:200]}", log_path)
+    if proc.returncode != 0:
+        raise EngineError(f"LIGGGHTS exited with code {proc.returncode}", log_path)
+    if steps < total_steps:
+        raise EngineError(f"LIGGGHTS stopped after {steps} of {total_steps} steps", log_path)
+    if atoms and atoms[-1] < atoms[0]:
+        raise EngineError(f"atoms were lost ({atoms[0]} -> {atoms[-1]})", log_path)
+    return run
