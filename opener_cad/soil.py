@@ -84,6 +84,7 @@ class Soil:
     sections: Mapping[str, Mapping[str, SoilConstant]]  # the requested sections, checked
     tables: Mapping[str, Mapping[str, object]] = field(default_factory=dict)  # 'dem.calibration' -> as read
     texts: Mapping[str, str] = field(default_factory=dict)  # 'dem.contact_model' -> the text
+    text_lines: Mapping[str, int | None] = field(default_factory=dict)  # 'dem.contact_model' -> its line
     other: Mapping[str, Mapping[str, object]] = field(default_factory=dict)  # sections not requested, as read
 
     def section(self, name: str) -> Mapping[str, SoilConstant]:
@@ -96,9 +97,9 @@ class Soil:
         return self.texts[f"{section}.{key}"]
 
     def line(self, section: str, key: str) -> int | None:
-        """The line of a constant of a requested section (None for a text or a table)."""
+        """The line of a constant or a text of a requested section."""
         c = self.sections.get(section, {}).get(key)
-        return c.line if c is not None else None
+        return c.line if c is not None else self.text_lines.get(f"{section}.{key}")
 
     def provenance(self) -> dict:
         return {"name": self.name, "path": self.path, "sha256": self.sha256}
@@ -150,6 +151,7 @@ def load_soil(name_or_path: str | Path | None = None,
     checked: dict[str, dict[str, SoilConstant]] = {}
     tables: dict[str, Mapping[str, object]] = {}
     texts: dict[str, str] = {}
+    text_lines: dict[str, int | None] = {}
     for sec, declared in schema.items():
         table = data.get(sec)
         if not isinstance(table, dict):
@@ -170,6 +172,7 @@ def load_soil(name_or_path: str | Path | None = None,
                 if not isinstance(entry, str) or not entry.strip():
                     raise err(f"[{sec}] {key}: expected text in quotes ({spec.meaning})", sec, key)
                 texts[f"{sec}.{key}"] = entry.strip()
+                text_lines[f"{sec}.{key}"] = lines.line((sec,), key)
                 continue
             checked[sec][key] = _constant(sec, key, entry, spec, lambda reason: err(reason, sec, key),
                                           lines.line((sec,), key))
@@ -180,7 +183,7 @@ def load_soil(name_or_path: str | Path | None = None,
     other = {sec: table for sec, table in data.items() if isinstance(table, dict) and sec not in schema}
     return Soil(name=str(data.get("name") or path.stem), description=str(data.get("description", "")),
                 path=shown, sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(), sections=checked,
-                tables=tables, texts=texts, other=other)
+                tables=tables, texts=texts, text_lines=text_lines, other=other)
 
 
 def _kind_words(spec: SoilKey) -> str:

@@ -2,7 +2,9 @@
 
 A documented command is a line that starts with ``opener-cad `` inside a fenced code block or a
 block indented by four spaces. A trailing ``# exit N`` states its exit code (0 otherwise), a
-trailing ``# ...`` is a comment, and ``> file`` keeps its output in that file.
+trailing ``# ...`` is a comment, and ``> file`` keeps its output in that file. A comment that says
+``minutes`` marks a command too costly for the tests (a DEM run): the tests check that its command
+and every option it names exist, and do not run it.
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ class Command:
     args: tuple[str, ...]  # after "opener-cad"
     exit_code: int
     redirect: str | None
+    costly: bool = False  # '# ... minutes': not run by the tests
 
 
 _EXIT = re.compile(r"#\s*exit\s+(\d+)")
@@ -63,5 +66,7 @@ def commands(text: str) -> list[Command]:
         redirect = None
         if ">" in command:
             command, redirect = (part.strip() for part in command.split(">", 1))
-        out.append(Command(command, tuple(shlex.split(command)[1:]), int(code.group(1)) if code else 0, redirect))
+        comment = line.split(" #", 1)[1] if " #" in line else ""
+        out.append(Command(command, tuple(shlex.split(command)[1:]), int(code.group(1)) if code else 0, redirect,
+                           "minutes" in comment))
     return out

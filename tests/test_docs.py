@@ -79,6 +79,13 @@ def test_every_documented_command_runs_with_its_exit_code(page, tmp_path, monkey
         if command.line in done:
             continue  # the same command shown twice runs once
         done.add(command.line)
+        if command.costly:  # a DEM run: its command and every option it names exist
+            words = [a for a in command.args if not a.startswith("-")][:2]
+            help_text = runner.invoke(app, [*words, "--help"]).output
+            assert "Usage:" in help_text, (page.name, command.line, help_text)
+            for option in (a.split("=")[0] for a in command.args if a.startswith("--")):
+                assert option in help_text, (page.name, command.line, option)
+            continue
         args = [_repository_path(a) for a in command.args] + list(ADAPT.get(command.args[:2], ()))
         result = runner.invoke(app, args)
         assert result.exit_code == command.exit_code, (page.name, command.line, result.output)

@@ -314,3 +314,137 @@ def run_command(
     typer.echo(f"{r['particles']} particles, dt {r['timestep_s']:.3g} s, {r['steps']['total']} steps, "
                f"pass {r['pass_wall_time_s']:.0f} s wall ({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s), "
                f"bed {bed}; np {r['np']}, seed {r['seed']}, soil {r['soil']['name']} ({r['soil']['sha256'][:12]})")
+
+
+# ----------------------------------------------------------------------------
+# dem calibrate: k fitted so that the target runs' Y1 is met
+
+@group.command("calibrate")
+def calibrate_command(
+    runs: Annotated[str, typer.Option("--runs", help="Table 3 runs that are the target, one design "
+                                      "[default: the centre point 3,8,9,10,14]")] = "3,8,9,10,14",
+    target: Annotated[Optional[str], typer.Option("--target", metavar="FORCE", show_default=False,
+                                                  help="target Y1, a force [default: the runs' mean]")] = None,
+    soil: SoilOption = None,
+    out: Annotated[Optional[Path], typer.Option("--out", show_default=False,
+                                                help="calibrated soil file [default outputs/soils/<soil>-calibrated.toml]"
+                                                )] = None,
+    start: Annotated[Optional[str], typer.Option("--start", metavar="ENERGY_DENSITY", show_default=False,
+                                                 help="first k [default: the soil file's]")] = None,
+    accept: Annotated[Optional[str], typer.Option("--accept", metavar="FORCE", show_default=False,
+                                                  help="accepted |Y1 - target| [default: the larger of 1 % of the "
+                                                       "target and the run's standard error]")] = None,
+    max_evaluations: Annotated[int, typer.Option("--max-evaluations", help="DEM runs at most")] = 4,
+    work: Annotated[Optional[Path], typer.Option("--work", show_default=False,
+                                                 help="folder of the target design's build and runs "
+                                                      "[default outputs/calibration]")] = None,
+    bin_text: BinOption = None,
+    scale: ScaleOption = None,
+    particle_diameter: DiameterOption = None,
+    np_: NpOption = None,
+    seed: SeedOption = 10007,
+    steps: StepsOption = None,
+    beds: BedsOption = None,
+    force: ForceOption = False,
+) -> None:
+    """Fit the soil's cohesion energy density k (sjkr) so that DEM runs of the target design hit the target Y1.
+
+    Each evaluation is a 'dem run' (same options); writes a new soil file with the target, the settings, the
+    date and every evaluation in [dem.calibration]. Exit 0: converged; 1: LIGGGHTS failed or no convergence
+    within --max-evaluations (the soil file is written all the same, marked converged = false); 2: bad input.
+    """
+    import datetime
+    import os
+    import shlex
+    import sys
+
+    from ..errors import EngineError
+
+    bars = _Bars()
+
+    def prepare():
+        from ..dem.calibrate import table3_target
+        from ..dem.run import DEFAULT_BEDS, RunOptions
+        from ..errors import ParameterError
+        from ..exporters.atomic import check_output_file
+
+        try:
+            numbers = [int(r) for r in runs.replace(" ", "").split(",") if r]
+        except ValueError:
+            raise ParameterError("runs", runs, "must be Table 3 run numbers such as '3,8,9,10,14'") from None
+        tgt = table3_target(numbers, None if target is None else _quantity(target, "force", "target"))
+        dem_soil, loaded = _soil_of(soil, particle_diameter)
+        k0 = dem_soil.soil_soil_cohesion_energy_density if start is None else _quantity(start, "energy_density",
+                                                                                          "start")
+        if not k0 > 0:
+            raise ParameterError("start", start or k0, "must be an energy density above 0 J/m^3")
+        acc = None if accept is None else _quantity(accept, "force", "accept")
+        name, b = _bin_of(bin_text, scale)
+        n = np_ if np_ is not None else (os.cpu_count() or 1)
+        target_file = out if out is not None else Path("outputs") / "soils" / f"{loaded.name}-calibrated.toml"
+        check_output_file(target_file, force)
+        base = RunOptions(name, b, seed=seed, np=n, steps=steps, force=True,
+                          beds_dir=beds if beds is not None else DEFAULT_BEDS)
+        values = {"disk_diameter": f"{tgt.factors['disk_diameter']:g} mm",
+                  "disk_angle": f"{tgt.factors['disk_angle']:g} deg",
+                  "convergence_angle": f"{tgt.factors['convergence_angle']:g} deg"}
+        runs_name = "runs" + "-".join(map(str, tgt.runs))
+        folder = _run_folder(DesignOptions(None, values, runs_name, None),
+                             (work if work is not None else Path("outputs") / "calibration") / runs_name, True)
+        return tgt, dem_soil, loaded, k0, acc, base, folder, target_file
+
+    tgt, dem_soil, loaded, k0, acc, base, folder, target_file = run_guarded(prepare)
+    typer.echo(f"target: {tgt.text}; design built in {folder}/")
+
+    def evaluate(k):
+        from dataclasses import replace
+
+        from ..dem.calibrate import Evaluation
+        from ..dem.run import run_pass
+
+        options = replace(base, run_id=f"k{k:.4g}-{base.bin_name}-seed{base.seed}")
+        run_dir, r = run_guarded(run_pass, folder, dem_soil.with_cohesion(k), options, bars,
+                                 soil_file=loaded.provenance())
+        bars.close()
+        typer.echo(f"k = {k:.4g} J/m^3: Y1 = {r['Y1_resistance_N']:.1f} ± {r['Y1_se_N']:.1f} N "
+                   f"(window {r['Y1_window_s'][0]:.3f}-{r['Y1_window_s'][1]:.3f} s), pass {r['pass_wall_time_s']:.0f} s "
+                   f"wall; {run_dir}/")
+        return Evaluation(k, r["Y1_resistance_N"], r["Y1_se_N"], str(run_dir), r["pass_wall_time_s"],
+                          r["pass_cpu_time_s"])
+
+    def finish():
+        from ..dem.calibrate import calibrate, soil_file_text
+        from ..dem.soilmodel import load_dem_soil
+        from ..exporters.atomic import write_output_file
+
+        history, chosen, converged = calibrate(evaluate, k0, tgt.y1, acc, max_evaluations)
+        settings = {"bin": base.bin.text, "particle_diameter": f"{dem_soil.particle_diameter_m * 1e3:g} mm",
+                    "seed": base.seed, "np": base.np, "steps": base.steps or "full pass",
+                    "engine": "LIGGGHTS", "from_soil": f"{loaded.path} (sha256 {loaded.sha256})"}
+        text = soil_file_text(Path(loaded.path).read_text(encoding="utf-8"), chosen, history, tgt, converged,
+                              settings, datetime.date.today().isoformat(),
+                              "opener-cad " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+        write_output_file(target_file, text, force)
+        load_dem_soil(target_file)  # the file it wrote reads back
+        return history, chosen, converged
+
+    try:
+        history, chosen, converged = run_guarded(finish)
+    except EngineError as exc:
+        bars.close()
+        fail(f"dem calibrate: an evaluation failed: {exc}", 1)
+    typer.echo(f"{'converged' if converged else 'NOT converged'} after {len(history)} evaluation(s): "
+               f"k = {chosen.k:.4g} J/m^3, Y1 = {chosen.y1:.1f} ± {chosen.se:.1f} N against {tgt.y1:.1f} N; "
+               f"wrote {target_file}")
+    if not converged:
+        raise typer.Exit(1)
+
+
+def _quantity(text: str, kind: str, parameter: str) -> float:
+    from ..errors import ParameterError
+    from ..units import QuantityError, to_internal
+
+    try:
+        return to_internal(text, kind, bare_number=False)
+    except QuantityError as exc:
+        raise ParameterError(parameter, text, exc.reason) from None

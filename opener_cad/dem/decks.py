@@ -73,9 +73,10 @@ def bin_walls(soil: DemSoil, b: SoilBin, rear: bool = True) -> list[str]:
 
 
 def monitor_lines(every: int) -> list[str]:
-    """Thermo output every ``every`` steps (step, atoms, kinetic energy); lost atoms stop the run."""
+    """Thermo output every ``every`` steps (step, atoms, kinetic energy); lost atoms are counted by
+    :mod:`opener_cad.dem.engine` from the atoms column."""
     return ["compute ke_all all ke", "thermo_style custom step atoms c_ke_all", f"thermo {every}",
-            "thermo_modify lost error norm no"]
+            "thermo_modify lost ignore norm no"]
 
 
 @dataclass(frozen=True)

@@ -147,7 +147,7 @@ def pass_deck(b: SoilBin, op: OpenerParts, soil: DemSoil, plan: PassPlan, mesh_d
     w += ["fix integrate all nve/sphere",
           f"fix dtcheck all check/timestep/gran {thermo_every} {TIMESTEP_CHECK:g} {TIMESTEP_CHECK:g}",
           "compute ke_all all ke", "thermo_style custom step atoms c_ke_all", f"thermo {thermo_every}",
-          "thermo_modify lost error norm no"]
+          "thermo_modify lost ignore norm no"]
     w += [f"run {plan.relax_steps}", f"write_dump all custom {BEFORE_DUMP} id x y z radius vx vy vz"]
     w.append("# motion: the translation first, then each disk's rotation about its carried axle")
     for p in op.parts:

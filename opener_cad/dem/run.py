@@ -323,7 +323,7 @@ def run_pass(build_dir: Path, soil: DemSoil, options: RunOptions, progress: Prog
         wall = time.perf_counter() - t_start
         result.update({
             "schema": SCHEMA, "run_id": run_id, "design": op.design, "build_folder": str(build_dir),
-            "particles": run.atoms_last, "timestep_s": plan.dt,
+            "particles": run.atoms_first, "particles_lost": run.lost, "timestep_s": plan.dt,
             "steps": {"relax": plan.relax_steps, "motion": plan.motion_steps, "stop": plan.stop_steps,
                       "total": plan.total_steps},
             "simulated_time_s": plan.total_steps * plan.dt, "travel_mm": plan.travel_m * 1e3,
