@@ -194,8 +194,9 @@ def _soil_of(soil: Optional[str], particle_diameter: Optional[str]):
 
 
 def _run_folder(design: DesignOptions, out: Optional[Path], force: bool) -> Path:
-    """The build folder to run: the one given, or the design built into --out (an existing build of the same
-    design is reused)."""
+    """The build folder to run: the one given, or the design built into --out at DEM_MESH_DEFLECTION (or
+    --tolerance). An existing build of the same design is reused (at any deflection unless --tolerance is
+    given); another design there is refused unless --force."""
     target = design.file
     if target is not None and target.is_dir():
         given = design.flags_given() + (["--out"] if out is not None else [])
@@ -204,12 +205,13 @@ def _run_folder(design: DesignOptions, out: Optional[Path], force: bool) -> Path
         return target
     if target is not None and not target.is_file():
         fail(f"{target}: no such build folder or design file")
+    any_tolerance = design.tolerance is None  # an existing build of the design will do, whatever its mesh
     if design.tolerance is None:  # a DEM mesh: 0.5 mm is d/20 of the default spheres
         design = dataclasses.replace(design, tolerance=DEM_MESH_DEFLECTION)
     d = design.design()
     folder = out if out is not None else Path("outputs") / d.name
     if (folder / "manifest.json").is_file() and (folder / "design.toml").is_file():
-        if (folder / "design.toml").read_text() == d.to_toml() and _same_tolerance(folder, design):
+        if (folder / "design.toml").read_text() == d.to_toml() and (any_tolerance or _same_tolerance(folder, design)):
             return folder
         if not force:
             from ..errors import OutputExistsError
