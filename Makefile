@@ -26,7 +26,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	sh tools/debian-packages.sh $(RENDER_PACKAGES)
-	$(BIN)/python -m pytest -n 2 -q
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -q
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_build.py

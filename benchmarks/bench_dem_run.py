@@ -1,7 +1,7 @@
 """Benchmark of ``opener-cad dem run``: throughput, wall time, the wrapper's overhead, the seed-to-seed spread,
 and the prediction at the paper's optimum.
 
-Run: python benchmarks/bench_dem_run.py [--bin reduced] [--np 2] [--seeds 10007,10008,10009] [--work DIR]
+Run: python benchmarks/bench_dem_run.py [--bin reduced] [--np 2] [--seeds 10007,10009,10037] [--work DIR]
 [--soil SOIL] [--beds DIR] [--fresh]
 
 1. the centre point (D 360 mm, phi 15 deg, beta 65 deg) once per seed: Y1 +- SE, its window, Y2, wall and CPU
@@ -83,7 +83,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default="reduced")
     ap.add_argument("--np", type=int, default=2)
-    ap.add_argument("--seeds", default="10007,10008,10009")
+    ap.add_argument("--seeds", default="10007,10009,10037")
     ap.add_argument("--soil", default=None)
     ap.add_argument("--work", type=Path, default=Path("outputs") / "bench-dem")
     ap.add_argument("--beds", type=Path, default=Path("outputs") / "dem-beds", help="bed cache (dem run's default)")

@@ -215,3 +215,42 @@ def test_bad_dem_section_names_file_and_line(tmp_path, edit, words):
     with pytest.raises(SoilFileError) as exc:
         load_dem_soil(p)
     assert words in str(exc.value) and f"{p}:{line}" in str(exc.value)
+
+
+def test_seed_must_be_a_prime_above_10000():
+    """LIGGGHTS refuses other seeds mid-run ('random seed value is > 10000 and a prime number'): refused first."""
+    from opener_cad.dem.run import RunOptions
+    from opener_cad.dem.soilbin import BINS
+    from opener_cad.errors import ParameterError
+
+    for seed in (10007, 10009, 10037):
+        RunOptions("tiny", BINS["tiny"], seed=seed)
+    for seed in (10008, 9973, 1):
+        with pytest.raises(ParameterError, match="prime number above 10000"):
+            RunOptions("tiny", BINS["tiny"], seed=seed)
+
+
+def test_the_calibrated_soil_file_reads_back_with_its_history(tmp_path):
+    from opener_cad.dem.calibrate import Evaluation, soil_file_text, table3_target
+    from opener_cad.dem.soilmodel import load_dem_soil
+    from opener_cad.soil import resolve_soil_path
+
+    original = resolve_soil_path(None).read_text()
+    history = [Evaluation(1.5e6, 420.0, 12.0, "a", 600, 900), Evaluation(1.46e6, 392.0, 13.0, "b", 610, 905)]
+    text = soil_file_text(original, history[-1], history, table3_target((3, 8, 9, 10, 14)), True,
+                          {"bin": "800 x 200 x 100 mm"}, "2026-12-15", "opener-cad dem calibrate")
+    again = soil_file_text(text, history[-1], history, table3_target((3, 8, 9, 10, 14)), True, {}, "2026-12-16", "x")
+    assert sum(ln.startswith("[dem.calibration]") for ln in again.splitlines()) == 1 and "2026-12-15" not in again  # a new calibration replaces one
+    p = tmp_path / "cal.toml"
+    p.write_text(text)
+    s, soil = load_dem_soil(p)
+    assert s.soil_soil_cohesion_energy_density == pytest.approx(1.46e6)
+    k = soil.section("dem")["soil_soil_cohesion_energy_density"]
+    assert k.calibrated and "391.2 N" in k.source
+    cal = soil.tables["dem.calibration"]
+    assert cal["target_runs"] == [3, 8, 9, 10, 14] and len(cal["history"]) == 2 and cal["converged"] is True
+    assert cal["history"][1]["Y1"] == "392.0 N"
+    # everything else is as it was: the mechanics section still serves the force model
+    from opener_cad.forces.model import mechanics
+
+    assert mechanics(p).c == 15e3

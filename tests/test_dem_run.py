@@ -60,7 +60,8 @@ def first_run(work):
     return work / "default" / "dem" / "first", r.output, time.perf_counter() - t
 
 
-pytestmark = pytest.mark.liggghts
+#: One xdist worker runs this module (`make test` distributes by group): its tests share one bed and one run.
+pytestmark = [pytest.mark.liggghts, pytest.mark.xdist_group("dem_run")]
 
 
 def _png_size(path):

@@ -151,7 +151,8 @@ DiameterOption = Annotated[Optional[str], typer.Option(
 NpOption = Annotated[Optional[int], typer.Option(
     "--np", help="MPI processes [default: the machine's cores; $OPENER_CAD_MPI_LAUNCHER, when set, starts the "
                  "engine instead]", show_default=False)]
-SeedOption = Annotated[int, typer.Option("--seed", help="seed of the bed's lattice jitter (the seed varies the bed)")]
+SeedOption = Annotated[int, typer.Option("--seed", help="seed of the bed's lattice jitter, a prime above 10000 "
+                                         "(LIGGGHTS' rule; the seed varies the bed)")]
 StepsOption = Annotated[Optional[int], typer.Option(
     "--steps", help="cap on the motion's time steps [default: until the opener is 60 mm from the far wall]",
     show_default=False)]
@@ -217,7 +218,13 @@ def _run_folder(design: DesignOptions, out: Optional[Path], force: bool) -> Path
             from ..errors import OutputExistsError
 
             raise OutputExistsError(str(folder))
-    build_into_folder(design, folder, force, "mm")
+    from ..errors import OutputExistsError
+
+    try:
+        build_into_folder(design, folder, force, "mm")
+    except OutputExistsError:  # built meanwhile by another run of the same design: use it if it is this design
+        if not ((folder / "design.toml").is_file() and (folder / "design.toml").read_text() == d.to_toml()):
+            raise
     return folder
 
 
@@ -232,9 +239,13 @@ def _same_tolerance(folder: Path, design: DesignOptions) -> bool:
 
 
 class _Bars:
-    """One progress bar of simulated time per stage (bed settling, bed consolidation, pass), on stderr."""
+    """Progress of simulated time per stage (bed settling, bed consolidation, pass) on stderr: a bar on a
+    terminal, else one line per tenth (for logs and batch jobs)."""
 
     def __init__(self):
+        import sys
+
+        self.tty = sys.stderr.isatty()
         self.stage, self.bar, self.done = None, None, 0
 
     def __call__(self, stage: str, done_s: float, total_s: float) -> None:
@@ -243,13 +254,20 @@ class _Bars:
         if stage != self.stage:
             self.close()
             self.stage, self.done = stage, 0
-            self.bar = typer.progressbar(length=1000, label=f"{stage} ({total_s:.3f} s simulated)", file=sys.stderr,
-                                         show_eta=True)
-            self.bar.__enter__()
+            if self.tty:
+                self.bar = typer.progressbar(length=1000, label=f"{stage} ({total_s:.3f} s simulated)",
+                                             file=sys.stderr, show_eta=True)
+                self.bar.__enter__()
+            else:
+                typer.echo(f"{stage}: 0 % of {total_s:.3f} s simulated", err=True)
         n = int(1000 * done_s / total_s) if total_s else 1000
-        if n > self.done:
+        if n <= self.done:
+            return
+        if self.tty:
             self.bar.update(n - self.done)
-            self.done = n
+        elif n // 100 > self.done // 100:
+            typer.echo(f"{stage}: {n // 10} % ({done_s:.3f} of {total_s:.3f} s simulated)", err=True)
+        self.done = n
 
     def close(self) -> None:
         if self.bar is not None:

@@ -18,6 +18,7 @@ is used) are expected and are not failures.
 
 from __future__ import annotations
 
+import collections
 import os
 import re
 import resource
@@ -80,6 +81,8 @@ def command(deck: str, log: str, np: int) -> list[str]:
     return mpirun + ["-np", str(np)] + tail
 
 
+#: Lines of the engine's screen output kept for a failed run's screen.txt.
+SCREEN_LINES = 400
 #: Particles that may leave the box in a run (a fraction of those it started with) before it counts as failed.
 MAX_LOST_FRACTION = 1e-3
 
@@ -102,8 +105,10 @@ def run_deck(folder: Path, deck: str, log: str, np: int, total_steps: int,
                                 bufsize=1, errors="replace")
     except OSError as exc:
         raise EngineError(f"cannot start {cmd[0]} ({exc.strerror or exc})", log_path) from None
+    screen: collections.deque = collections.deque(maxlen=SCREEN_LINES)
     try:
         for line in proc.stdout:
+            screen.append(line)
             m = _THERMO.match(line)
             if m:
                 atoms.append(int(m.group(2)))
@@ -134,15 +139,22 @@ def run_deck(folder: Path, deck: str, log: str, np: int, total_steps: int,
     cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     run = EngineRun(cmd, proc.returncode, wall, cpu, version, loop_s, ps, steps, atoms[0] if atoms else 0,
                     atoms[-1] if atoms else 0, errors, sorted(set(warnings)))
+    tail = "".join(screen)
+
+    def failed(reason: str) -> EngineError:
+        e = EngineError(reason, log_path)
+        e.screen = tail
+        return e
+
+    first = next((e for e in errors if e.startswith("ERROR")), errors[0] if errors else "")
     if errors:
-        raise EngineError(f"LIGGGHTS failed: {errors[0][:200]}", log_path)
+        raise failed(f"LIGGGHTS failed: {first[:200]}")
     if proc.returncode != 0:
-        raise EngineError(f"LIGGGHTS exited with code {proc.returncode}", log_path)
+        raise failed(f"LIGGGHTS exited with code {proc.returncode}")
     if steps < total_steps:
-        raise EngineError(f"LIGGGHTS stopped after {steps} of {total_steps} steps", log_path)
+        raise failed(f"LIGGGHTS stopped after {steps} of {total_steps} steps")
     lost = (atoms[0] - min(atoms)) if atoms else 0
     if lost > max_lost_fraction * (atoms[0] if atoms else 0):
-        raise EngineError(f"atoms were lost: {atoms[0]} -> {min(atoms)} (more than {100 * max_lost_fraction:g} %)",
-                          log_path)
+        raise failed(f"atoms were lost: {atoms[0]} -> {min(atoms)} (more than {100 * max_lost_fraction:g} %)")
     run.lost = lost
     return run

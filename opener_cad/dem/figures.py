@@ -56,10 +56,12 @@ def furrow_figure(y_m, profiles_after_m, surface_m, stations_x_m, depths_m, swep
                label="surface before the pass (mean over the stations)")
     ax.axhline(-working_depth_mm, color="#b22222", lw=0.8, ls="--", label=f"working depth {working_depth_mm:g} mm")
     ax.set_xlabel("y [mm] (left +)")
-    ax.set_ylabel("height of the bed [mm] (probe sphere of a particle's radius)")
+    ax.set_ylabel("bed height [mm] (probe of a particle's radius)")
     ax.set_title(f"{title}: Y2 = {y2_pct:.1f} %", fontsize=9)
     ax.grid(True, lw=0.3)
-    ax.set_ylim(-working_depth_mm - 25, 30)
+    top = max([30.0] + [float(np.nanmax(np.asarray(p) * 1e3)) + 5 for p in profiles_after_m
+                        if np.isfinite(np.asarray(p)).any()])
+    ax.set_ylim(-working_depth_mm - 25, top)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     fig.subplots_adjust(bottom=0.3)
     return fig

@@ -63,8 +63,9 @@ class RunOptions:
     beds_dir: Path = DEFAULT_BEDS
 
     def __post_init__(self):
-        if not (1 <= self.seed < 2 ** 31):
-            raise ParameterError("seed", self.seed, "must be a whole number in [1, 2147483647]")
+        if not (10000 < self.seed < 2 ** 31 and _is_prime(self.seed)):  # LIGGGHTS' rule for its random seeds
+            raise ParameterError("seed", self.seed, "must be a prime number above 10000 (LIGGGHTS' rule), e.g. "
+                                 f"{_next_prime(max(self.seed, 10001))}")
         if self.np < 1:
             raise ParameterError("np", self.np, "must be at least 1 process")
         if self.steps is not None and self.steps < 1:
@@ -73,6 +74,16 @@ class RunOptions:
             raise ParameterError("dump", self.dump_every, "must be 0 (no dumps) or a number of steps")
         if self.run_id is not None and (not self.run_id or "/" in self.run_id or self.run_id.startswith(".")):
             raise ParameterError("run_id", self.run_id, "must be a plain folder name (no '/', not starting with '.')")
+
+
+def _is_prime(n: int) -> bool:
+    return n > 1 and all(n % k for k in range(2, int(n ** 0.5) + 1))
+
+
+def _next_prime(n: int) -> int:
+    while not _is_prime(n):
+        n += 1
+    return n
 
 
 def procs_for(np_: int) -> str | None:
@@ -156,6 +167,7 @@ def _keep_failure(stage: Path, failed: Path, exc: EngineError) -> EngineError:
 
     files = {p.name: p.read_bytes() for p in Path(stage).iterdir()
              if p.is_file() and (p.name.startswith("in.") or p.name.startswith("log."))}
+    files["screen.txt"] = getattr(exc, "screen", "").encode("utf-8")  # the engine's last screen lines
     write_into_folder(failed, files)
     return EngineError(exc.reason, str(failed / LOG_FILE))
 
