@@ -137,10 +137,11 @@ def test_calibration_steps():
     from opener_cad.dem.calibrate import EXPONENT, Evaluation, calibrate, next_k
 
     e0 = Evaluation(1.5e6, 434.9, 13.9, "a", 0, 0)
-    assert next_k([e0], 391.2) == pytest.approx(1.5e6 * (391.2 / 434.9) ** (1 / EXPONENT))
+    assert next_k([e0], 391.2) == pytest.approx(1.5e6 * (391.2 / 434.9) ** (1 / EXPONENT), rel=5e-4)
+    assert next_k([e0], 391.2) == float(f"{next_k([e0], 391.2):.4g}")  # the k evaluated is the k the file writes
     e1 = Evaluation(1.4e6, 350.0, 10.0, "b", 0, 0)
     slope = math.log(434.9 / 350.0) / math.log(1.5 / 1.4)
-    assert next_k([e0, e1], 391.2) == pytest.approx(1.4e6 * (391.2 / 350.0) ** (1 / slope))
+    assert next_k([e0, e1], 391.2) == pytest.approx(1.4e6 * (391.2 / 350.0) ** (1 / slope), rel=5e-4)
 
     def model(k):  # Y1 = 391.2 (k / 1.47e6)^2.2: the root is 1.47e6
         return Evaluation(k, 391.2 * (k / 1.47e6) ** 2.2, 1.0, "m", 0, 0)

@@ -92,9 +92,14 @@ def next_k(history: Sequence[Evaluation], target: float) -> float:
             if SLOPE_LIMITS[0] <= s <= SLOPE_LIMITS[1]:
                 slope = s
     if last.y1 <= 0:
-        return last.k * MAX_STEP
+        return rounded(last.k * MAX_STEP)
     factor = (target / last.y1) ** (1.0 / slope)
-    return last.k * min(max(factor, 1 / MAX_STEP), MAX_STEP)
+    return rounded(last.k * min(max(factor, 1 / MAX_STEP), MAX_STEP))
+
+
+def rounded(k: float) -> float:
+    """k to the 4 significant digits the soil file writes: the k evaluated is the k written."""
+    return float(f"{k:.4g}")
 
 
 def calibrate(evaluate: Callable[[float], Evaluation], k0: float, target: float, accept: float | None,
@@ -103,7 +108,7 @@ def calibrate(evaluate: Callable[[float], Evaluation], k0: float, target: float,
     if max_evaluations < 1:
         raise ParameterError("max_evaluations", max_evaluations, "must be at least 1")
     history: list[Evaluation] = []
-    k = k0
+    k = rounded(k0)
     for _ in range(max_evaluations):
         e = evaluate(k)
         history.append(e)
