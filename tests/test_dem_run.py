@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import struct
@@ -62,6 +63,11 @@ def first_run(work):
 
 #: One xdist worker runs this module (`make test` distributes by group): its tests share one bed and one run.
 pytestmark = [pytest.mark.liggghts, pytest.mark.xdist_group("dem_run")]
+
+
+def _error_lines(output: str) -> list[str]:
+    """The lines of a failed command's output that are not progress lines (the one-line error)."""
+    return [ln for ln in output.strip().splitlines() if not re.match(r"^(bed: \w+|pass): \d+ %", ln)]
 
 
 def _png_size(path):
@@ -145,7 +151,7 @@ def test_a_liggghts_mesh_error_is_exit_1_and_no_result(work, first_run):
     (broken / "bracket.stl").write_bytes(header[:80] + struct.pack("<I", 1) + tri)
     r = CliRunner().invoke(app, ["dem", "run", str(broken), *TINY, "--beds", str(work / "beds"), "--run-id", "mesh"])
     assert r.exit_code == 1, r.output
-    lines = r.output.strip().splitlines()
+    lines = _error_lines(r.output)
     assert len(lines) == 1 and "dem run mesh" in lines[0] and "Mesh error" in lines[0]
     log = lines[0].rsplit("see ", 1)[1]
     assert os.path.isfile(log) and "Mesh error" in open(log).read()
@@ -165,7 +171,8 @@ def test_a_failing_engine_is_exit_1_and_no_result(work, tmp_path, monkeypatch, s
     r = CliRunner().invoke(app, ["dem", "run", str(work / "default"), *TINY, "--np", "1", "--beds",
                                  str(tmp_path / "beds"), "--run-id", "fake"])
     assert r.exit_code == 1, r.output
-    assert len(r.output.strip().splitlines()) == 1 and "dem run fake" in r.output and "see " in r.output
+    lines = _error_lines(r.output)
+    assert len(lines) == 1 and lines[0].startswith("opener-cad: error: dem run fake") and "see " in lines[0]
     assert not (work / "default" / "dem" / "fake").exists()
     assert not list((tmp_path / "beds").glob("consolidated-*")) and not list((tmp_path / "beds").glob("settled-*"))
 
