@@ -45,3 +45,25 @@ class StudyExistsError(OutputExistsError):
         self.reason = reason
         OpenerError.__init__(self, f"{path}: {reason}; choose another --out, or pass --force "
                              "to start the study afresh (this clears the run table)")
+
+
+class NotAStudyError(OpenerError, ValueError):
+    """A folder given as a study is not one written by ``doe bbd`` (run table and plan)."""
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{path}: not a study folder ({reason}); make one with: opener-cad doe bbd --out {path}")
+
+
+class RunResultError(OpenerError, ValueError):
+    """A run's ``result.json`` cannot be used: the file and the reason."""
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{path}: {reason}")
+
+
+class SchedulerError(OpenerError, RuntimeError):
+    """The batch scheduler (Slurm) is missing or refused a request; the message is its own."""
