@@ -1,0 +1,279 @@
+"""`doe simulate --executor slurm`: the job-array script, and a 2-run array on a real one-node cluster.
+
+The script's text is checked, and its shell logic is run with bash outside Slurm (the array
+index and task count set by hand), so the task's command line, launcher and skip of finished
+runs are tested by executing them. The last test submits a 2-run array through sbatch on the
+one-node cluster of .ci/slurm-up (tests/slurm_cluster.py; skipped without Slurm unless
+OPENER_CAD_REQUIRE_SLURM=1) and waits until the collect job has put both results into the
+run table. The per-run command is the stand-in tests/standin_dem_run.py.
+# STAND-IN until dem run lands (issue 9): the integration runs the real `dem run` on a tiny bin.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import time
+
+import pytest
+from typer.testing import CliRunner
+
+from opener_cad.cli import app
+from opener_cad.doe.collect import open_study
+from opener_cad.doe.errors import DoeError
+from opener_cad.doe.simulate import RunCommand, dem_run_command
+from opener_cad.doe.slurm import SlurmOptions, array_script, array_spec, collect_script, live_runs
+from simulate_helpers import CLI, calls, expected, make_study, standin_command, table, write_result
+from slurm_cluster import slurm_cluster  # noqa: F401  (the session fixture)
+
+runner = CliRunner()
+#: the tests on the real cluster run in one pytest-xdist worker (make test: --dist loadgroup), so the
+#: session fixture starts and stops the cluster once
+on_the_cluster = pytest.mark.xdist_group("slurm")
+RESULT = {"Y1_resistance_N": 391.0, "Y2_stability_pct": 95.0}
+
+
+@pytest.fixture
+def study(tmp_path):
+    return make_study(tmp_path / "study")
+
+
+def sbatch_lines(script: str) -> list[str]:
+    return [line[len("#SBATCH "):] for line in script.splitlines() if line.startswith("#SBATCH ")]
+
+
+def run_task(script_path, index, ntasks="2", cwd=None):
+    """Run the array script with bash as Slurm would run task ``index`` (outside Slurm)."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("SLURM_")}
+    env.update(SLURM_ARRAY_TASK_ID=str(index), SLURM_ARRAY_JOB_ID="77", SLURM_NTASKS=ntasks)
+    return subprocess.run(["bash", str(script_path)], env=env, capture_output=True, text=True, cwd=cwd,
+                          timeout=60)
+
+
+# ------------------------------------------------------------------ the script's text
+def test_the_array_holds_the_unfinished_runs_only_with_the_options_asked(study):
+    for run in ("run_02", "run_05", "run_06"):
+        write_result(study, run, RESULT)
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--executor", "slurm", "--no-submit",
+                            "--np", "4", "--cpus-per-task", "2", "--jobs", "3", "--time", "2:00:00",
+                            "--partition", "compute", "--account", "agri42", "--sbatch-option", "--mem=8G",
+                            "--sbatch-option", "--qos=short", "--command", standin_command(),
+                            "--", "--soil", "clay.toml"])
+    assert r.exit_code == 0, r.stderr
+    assert "17 runs, 3 finished, 14 to submit" in r.stdout
+    script = (study / "slurm" / "array.sh").read_text()
+    opts = sbatch_lines(script)
+    assert opts == ["--job-name=opener-cad-study", "--partition=compute", "--account=agri42",
+                    "--array=1,3-4,7-17%3", "--ntasks=4", "--cpus-per-task=2", "--time=2:00:00",
+                    "--mem=8G", "--qos=short", f"--output={study}/logs/run_%2a.slurm-%A.out"]
+    cases = re.findall(r"^    (\d+)\) run=(\S+) ;;$", script, re.M)
+    assert cases == [(str(n), f"run_{n:02d}") for n in (1, 3, 4, *range(7, 18))]
+    assert script.startswith("#!/bin/bash\n")
+    assert "export OPENER_CAD_MPI_LAUNCHER=srun" in script  # the default launcher
+    # the finished runs went into the table on the way
+    assert table(study)[5]["Y1_resistance_N"] == "391"
+    # the collect job: after the array, the same partition and account, one task
+    collect = (study / "slurm" / "collect.sh").read_text()
+    assert sbatch_lines(collect) == ["--job-name=opener-cad-study-collect", "--partition=compute",
+                                     "--account=agri42", "--ntasks=1", "--time=00:10:00",
+                                     f"--output={study}/logs/collect.slurm-%j.out"]
+    assert collect.rstrip().splitlines()[-1].endswith(f"doe collect {study}")
+    # how to submit it by hand; nothing was submitted or recorded
+    assert "jid=$(sbatch --parsable " in r.stdout and "sbatch --dependency=afterany:${jid%%;*} " in r.stdout
+    assert not (study / "slurm" / "jobs.json").exists()
+    assert (study / "logs").is_dir()  # Slurm does not make the folder of --output itself
+
+
+def test_array_spec():
+    assert array_spec([1, 2]) == "1-2"
+    assert array_spec([3, 1, 9, 10, 11], 2) == "1,3,9-11%2"
+    with pytest.raises(DoeError, match="no runs"):
+        array_spec([])
+
+
+def test_the_task_runs_the_command_with_the_chosen_launcher(study, tmp_path):
+    st = open_study(study)
+    cmd = RunCommand.parse(standin_command() + " --tag '$HOME \"q\" `x`' --at={run}@{np}")
+    for launcher, want in [("srun", "srun"),
+                           ("mpirun", "mpirun --allow-run-as-root -np 2"),  # the tests run as root
+                           ("srun --mpi=pmi2 -n {np}", "srun --mpi=pmi2 -n 2")]:
+        path = study / f"array-{launcher.split()[0]}-{len(launcher)}.sh"
+        path.write_text(array_script(st, st.select([3, 4]), cmd, SlurmOptions(ntasks=2, launcher=launcher),
+                                     workdir=tmp_path))
+        done = run_task(path, 3, cwd=study)
+        assert done.returncode == 0, done.stderr
+        assert "run_03: job 77 task 3 on" in done.stdout and f"launcher: {want}" in done.stdout
+        last = calls(study)[-1]
+        assert last["run"] == "run_03" and last["np"] == "2" and last["launcher"] == want
+        assert last["cwd"] == str(tmp_path)  # where the study was submitted from, not where the task starts
+        # the shell's special characters reach the command as they were written
+        assert last["args"] == ["--np", "2", "--tag", '$HOME "q" `x`', "--at=run_03@2"]
+        (study / "run_03" / "dem" / "standin" / "result.json").unlink()
+    n = len(calls(study))
+    # a run finished meanwhile is not run again; an index the script does not hold is an error
+    write_result(study, "run_04", RESULT)
+    done = run_task(path, 4)
+    assert done.returncode == 0 and "run_04: finished already" in done.stdout
+    done = run_task(path, 5)
+    assert done.returncode == 2 and "array index 5 is no run of this script" in done.stderr
+    assert len(calls(study)) == n
+
+
+def test_mpirun_without_root_has_no_allow_run_as_root(study):
+    st = open_study(study)
+    text = array_script(st, st.select([1]), dem_run_command(), SlurmOptions(launcher="mpirun"))
+    branch = text[text.index('if [ "$(id -u)" = 0 ]'):]
+    assert 'export OPENER_CAD_MPI_LAUNCHER="mpirun --allow-run-as-root -np ${np}"' in branch
+    assert 'else\n    export OPENER_CAD_MPI_LAUNCHER="mpirun -np ${np}"\nfi' in branch
+
+
+def test_the_default_command_is_dem_run_on_the_run_folder(study):
+    st = open_study(study)
+    text = array_script(st, st.select([2]), dem_run_command(["--soil", "soils/clay.toml"]), SlurmOptions())
+    exec_line = text.rstrip().splitlines()[-1]
+    assert re.fullmatch(r'exec \S*opener-cad(?: -m opener_cad\.cli)? dem run "\$\{run_dir\}" --np '
+                        r'"\$\{np\}" --soil soils/clay\.toml', exec_line), exec_line
+    # the collect job calls the same opener-cad
+    assert collect_script(st, SlurmOptions(), run_id="r7").rstrip().endswith(f"doe collect {study} --run-id r7")
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"ntasks": 0}, "--ntasks 0: at least 1"), ({"cpus_per_task": -1}, "--cpus-per-task -1"),
+    ({"max_parallel": 0}, "--jobs 0"), ({"partition": "a b"}, "--partition 'a b'"),
+    ({"time": "1:00\n#SBATCH --x"}, "--time"), ({"sbatch_options": ("mem=4G",)}, "--sbatch-option 'mem=4G'"),
+    ({"launcher": "srun {run}"}, "{np} is the only placeholder"), ({"launcher": " "}, "--launcher"),
+])
+def test_bad_slurm_options_are_refused(kwargs, message):
+    with pytest.raises(DoeError) as exc:
+        SlurmOptions(**kwargs)
+    assert message in str(exc.value)
+
+
+def test_bad_options_at_the_cli_are_one_line(study):
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--executor", "slurm", "--no-submit",
+                            "--partition", "a;b", "--command", "true"])
+    assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "--partition 'a;b'" in r.stderr
+    assert not (study / "slurm").exists()
+
+
+def test_a_study_path_sbatch_cannot_hold_is_refused(tmp_path):
+    st = make_study(tmp_path / "my study")
+    r = runner.invoke(app, ["doe", "simulate", str(st), "--executor", "slurm", "--no-submit",
+                            "--command", "true"])
+    assert r.exit_code == 2 and "a Slurm study's path may hold" in r.stderr
+    assert not (st / "slurm").exists()
+
+
+def test_everything_finished_submits_nothing(study):
+    for n in (1, 2):
+        write_result(study, f"run_{n:02d}", RESULT)
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--executor", "slurm", "--runs", "1,2",
+                            "--command", "true"])
+    assert r.exit_code == 0, r.stderr
+    assert "2 runs, 2 finished, 0 to submit" in r.stdout and "nothing to submit" in r.stdout
+    assert not (study / "slurm").exists()
+
+
+def test_without_sbatch_the_error_says_what_to_do(study, monkeypatch):
+    monkeypatch.setenv("PATH", str(study))  # no sbatch, no squeue
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--executor", "slurm", "--runs", "1",
+                            "--command", "true"])
+    assert r.exit_code == 2, r.stdout
+    assert "sbatch not found: run this on a Slurm login node, or pass --no-submit" in r.stderr
+
+
+# ------------------------------------------------------------------ a real one-node cluster
+def _squeue_empty(*jobs):
+    out = subprocess.run(["squeue", "-h", "-j", ",".join(jobs)], capture_output=True, text=True)
+    return out.returncode != 0 or not out.stdout.strip()
+
+
+def _simulate(study, *extra):
+    return subprocess.run(CLI + ["doe", "simulate", str(study), "--executor", "slurm", "--runs", "1,2",
+                                 "--np", "1", "--launcher", "mpirun", "--command", standin_command(), *extra],
+                          capture_output=True, text=True, timeout=120)
+
+
+@on_the_cluster
+def test_a_two_run_array_through_sbatch_fills_the_run_table(slurm_cluster, study):
+    holds = [study / f"standin_hold_run_{n:02d}" for n in (1, 2)]
+    for h in holds:
+        h.touch()  # both tasks wait until the second submission has been tried
+    first = _simulate(study)
+    assert first.returncode == 0, first.stderr
+    m = re.search(r"submitted array job (\d+) \(runs 1-2\) and collect job (\d+) after it", first.stdout)
+    assert m, first.stdout
+    array_job, collect_job = m.groups()
+    try:
+        deadline = time.monotonic() + 60
+        while len(calls(study)) < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert len(calls(study)) == 2, "both array tasks should be running"
+        assert live_runs(open_study(study)) == {1: array_job, 2: array_job}
+        # submitted again while they run: nothing is submitted twice
+        again = _simulate(study)
+        assert again.returncode == 0, again.stderr
+        assert f"2 queued or running in job {array_job} (runs 1-2), 0 to submit" in again.stdout
+        jobs = json.loads((study / "slurm" / "jobs.json").read_text())["jobs"]
+        assert jobs == [{"array_job": array_job, "collect_job": collect_job, "runs": [1, 2]}]
+    finally:
+        for h in holds:
+            h.unlink()
+    deadline = time.monotonic() + 90
+    while not _squeue_empty(array_job, collect_job) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert _squeue_empty(array_job, collect_job), "the jobs should have ended"
+    t = table(study)
+    for n in (1, 2):
+        y1, y2 = expected(n)
+        assert math.isclose(float(t[n]["Y1_resistance_N"]), y1), (n, t[n])
+        assert math.isclose(float(t[n]["Y2_stability_pct"]), y2), (n, t[n])
+    assert all(t[n]["Y1_resistance_N"] == "" for n in range(3, 18))
+    # each task ran once, with one MPI process and the launcher that works with Debian's OpenMPI
+    c = calls(study)
+    assert sorted(x["run"] for x in c) == ["run_01", "run_02"]
+    assert all(x["np"] == "1" and x["launcher"] == "mpirun --allow-run-as-root -np 1" for x in c)
+    # a log per task and one of the collect job, which put the results in
+    logs = sorted(p.name for p in (study / "logs").iterdir())
+    assert logs == [f"collect.slurm-{collect_job}.out", f"run_01.slurm-{array_job}.out",
+                    f"run_02.slurm-{array_job}.out"]
+    assert "2 runs with results (1-2; 2 new or changed)" in (study / "logs" / logs[0]).read_text()
+    # and once more: everything is in, nothing to submit
+    last = _simulate(study)
+    assert last.returncode == 0 and "2 runs, 2 finished, 0 to submit" in last.stdout
+
+
+@on_the_cluster
+@pytest.mark.parametrize("launcher", ["srun", "mpirun"])
+def test_the_launcher_starts_liggghts_on_the_tasks_of_the_array(slurm_cluster, study, launcher):
+    """The generated script's launcher line starts Debian's LIGGGHTS on 2 MPI processes.
+
+    The per-run command here is a probe, not `dem run`: it runs a 3-line LIGGGHTS input
+    through $OPENER_CAD_MPI_LAUNCHER, as `dem run` will, and keeps the engine's output.
+    """
+    if shutil.which("liggghts") is None:
+        if os.environ.get("OPENER_CAD_REQUIRE_LIGGGHTS") == "1":
+            pytest.fail("OPENER_CAD_REQUIRE_LIGGGHTS=1 but no 'liggghts' on PATH")
+        pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)")
+    st = open_study(study)
+    (study / "in.probe").write_text("units si\nregion b block 0 1 0 1 0 1\ncreate_box 1 b\n")
+    (study / "run_01").mkdir()
+    probe = RunCommand.parse("sh -c 'cd {run_dir} && $OPENER_CAD_MPI_LAUNCHER liggghts -in ../in.probe "
+                             "-log none > mpi.txt 2>&1'")
+    (study / "logs").mkdir()
+    script = study / "probe.sh"
+    script.write_text(array_script(st, st.select([1]), probe, SlurmOptions(ntasks=2, launcher=launcher)))
+    job = subprocess.run(["sbatch", "--parsable", str(script)], capture_output=True, text=True, check=True)
+    job_id = job.stdout.strip().split(";")[0]
+    deadline = time.monotonic() + 90
+    while not _squeue_empty(job_id) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    out = (study / "run_01" / "mpi.txt").read_text()
+    assert "1 by 1 by 2 MPI processor grid" in out, out
+    log = (study / "logs" / f"run_01.slurm-{job_id}.out").read_text()
+    assert "2 MPI process(es)" in log, log
