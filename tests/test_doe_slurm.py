@@ -142,7 +142,7 @@ def test_the_default_command_is_dem_run_on_the_run_folder(study):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"ntasks": 0}, "--ntasks 0: at least 1"), ({"cpus_per_task": -1}, "--cpus-per-task -1"),
+    ({"ntasks": 0}, "--np 0: at least 1 (the ntasks of each array task)"), ({"cpus_per_task": -1}, "--cpus-per-task -1"),
     ({"max_parallel": 0}, "--jobs 0"), ({"partition": "a b"}, "--partition 'a b'"),
     ({"time": "1:00\n#SBATCH --x"}, "--time"), ({"sbatch_options": ("mem=4G",)}, "--sbatch-option 'mem=4G'"),
     ({"launcher": "srun {run}"}, "{np} is the only placeholder"), ({"launcher": " "}, "--launcher"),

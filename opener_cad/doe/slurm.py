@@ -65,10 +65,10 @@ class SlurmOptions:
     sbatch_options: tuple[str, ...] = field(default_factory=tuple)  # more '#SBATCH' options, verbatim
 
     def __post_init__(self):
-        for name in ("ntasks", "cpus_per_task"):
+        for name, option in (("ntasks", "--np"), ("cpus_per_task", "--cpus-per-task")):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise DoeError(f"--{name.replace('_', '-')} {v}: at least 1")
+                raise DoeError(f"{option} {v}: at least 1 (the {name.replace('_', '-')} of each array task)")
         if self.max_parallel is not None and (isinstance(self.max_parallel, bool)
                                               or not isinstance(self.max_parallel, int) or self.max_parallel < 1):
             raise DoeError(f"--jobs {self.max_parallel}: at least 1 run at a time")
