@@ -144,13 +144,21 @@ def test_the_default_command_is_dem_run_on_the_run_folder(study):
 @pytest.mark.parametrize("kwargs, message", [
     ({"ntasks": 0}, "--np 0: at least 1 (the ntasks of each array task)"), ({"cpus_per_task": -1}, "--cpus-per-task -1"),
     ({"max_parallel": 0}, "--jobs 0"), ({"partition": "a b"}, "--partition 'a b'"),
-    ({"time": "1:00\n#SBATCH --x"}, "--time"), ({"sbatch_options": ("mem=4G",)}, "--sbatch-option 'mem=4G'"),
+    ({"time": "1:00\n#SBATCH --x"}, "--time"), ({"time": "1.5"}, "--time '1.5': a duration with its unit"),
+    ({"time": "5 kg"}, "--time '5 kg': wrong unit"), ({"time": "0 min"}, "above 0"), ({"sbatch_options": ("mem=4G",)}, "--sbatch-option 'mem=4G'"),
     ({"launcher": "srun {run}"}, "{np} is the only placeholder"), ({"launcher": " "}, "--launcher"),
 ])
 def test_bad_slurm_options_are_refused(kwargs, message):
     with pytest.raises(DoeError) as exc:
         SlurmOptions(**kwargs)
     assert message in str(exc.value)
+
+
+@pytest.mark.parametrize("given, sbatch", [("90 min", "1:30:00"), ("2 h", "2:00:00"), ("61 s", "0:02:00"),
+                                           ("1-12", "1-12"), ("45", "45"), ("0:30:00", "0:30:00")])
+def test_a_time_limit_with_its_unit_becomes_slurms(given, sbatch):
+    """A duration with a unit is rounded up to whole minutes; Slurm's own syntax goes through as it is."""
+    assert SlurmOptions(time=given).time == sbatch
 
 
 def test_bad_options_at_the_cli_are_one_line(study):

@@ -229,22 +229,25 @@ class CommandGroup:
     def __init__(self, name: Optional[str], help_text: str = "", cls: Optional[type] = None):
         self.name = name
         self.app = new_typer(help_text, **({"cls": cls} if cls else {})) if name else None
-        self._commands: list[tuple[str, Callable]] = []
+        self._commands: list[tuple[str, Callable, dict]] = []
 
-    def command(self, name: str, design: bool = False,
-                file_argument: Optional[tuple[str, str]] = None) -> Callable[[Callable], Callable]:
+    def command(self, name: str, design: bool = False, file_argument: Optional[tuple[str, str]] = None,
+                passes_arguments: bool = False) -> Callable[[Callable], Callable]:
         """Declare a command; ``design=True`` gives it the design options (``design: DesignOptions``),
-        ``file_argument`` = (metavar, help) names its positional design file otherwise."""
+        ``file_argument`` = (metavar, help) names its positional design file otherwise.
+        ``passes_arguments``: the words after ``--`` reach the command as ``ctx.args`` (for a
+        command that hands them to another, as ``doe simulate`` does to ``dem run``)."""
 
         def decorate(fn: Callable) -> Callable:
-            self._commands.append((name, with_design_options(fn, file_argument) if design else fn))
+            settings = {"context_settings": {"allow_extra_args": True}} if passes_arguments else {}
+            self._commands.append((name, with_design_options(fn, file_argument) if design else fn, settings))
             return fn
 
         return decorate
 
     def register(self, root: typer.Typer) -> None:
         target = self.app if self.app is not None else root
-        for name, fn in self._commands:
-            target.command(name)(fn)
+        for name, fn, settings in self._commands:
+            target.command(name, **settings)(fn)
         if self.app is not None:
             root.add_typer(self.app, name=self.name)

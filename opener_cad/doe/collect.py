@@ -19,16 +19,14 @@ The run-id: ``dem run`` names the folder of each run under ``dem/``. With ``run_
 
 from __future__ import annotations
 
-import contextlib
 import csv
-import fcntl
 import io
 import json
 import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Iterator, Mapping, Sequence
+from typing import ContextManager, Iterable, Mapping, Sequence
 
 from .errors import DoeError, NotAStudyError, RunResultError
 from .study import DEFAULT_RESPONSES, PLAN_FILE, RUN_TABLE
@@ -225,15 +223,11 @@ def read_result(path: str | Path) -> RunResult:
     return RunResult(path, values)
 
 
-@contextlib.contextmanager
-def locked(study: Study) -> Iterator[None]:
-    """Hold the study's run-table lock (an advisory lock on a file beside the table)."""
-    with open(study.path / LOCK_FILE, "a+") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
+def locked(study: Study) -> ContextManager[None]:
+    """The study's run-table lock (an advisory lock on a file beside the table), to hold in a ``with``."""
+    from ..exporters.study_files import held_lock
+
+    return held_lock(study.path / LOCK_FILE)
 
 
 def fill_table(study: Study, results: Mapping[int, RunResult]) -> list[int]:

@@ -148,11 +148,10 @@ class CommandRunner:
 
     def __call__(self, run: StudyRun) -> None:
         argv = self.command.argv(run, self.study, self.np, self.run_id)
+        from ..exporters.study_files import open_log
+
         log = self.log_path(run)
-        log.parent.mkdir(exist_ok=True)
-        with open(log, "w", encoding="utf-8") as fh:
-            fh.write(f"# {run.folder}: {shlex.join(argv)}\n")
-            fh.flush()
+        with open_log(log, f"# {run.folder}: {shlex.join(argv)}") as fh:
             with self._lock:
                 if self._stopping:
                     raise RunFailed("not started: the study was interrupted")

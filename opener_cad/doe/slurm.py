@@ -72,7 +72,9 @@ class SlurmOptions:
         if self.max_parallel is not None and (isinstance(self.max_parallel, bool)
                                               or not isinstance(self.max_parallel, int) or self.max_parallel < 1):
             raise DoeError(f"--jobs {self.max_parallel}: at least 1 run at a time")
-        for name in ("time", "partition", "account", "job_name"):
+        if self.time is not None:
+            object.__setattr__(self, "time", slurm_time(self.time))
+        for name in ("partition", "account", "job_name"):
             v = getattr(self, name)
             if v is not None and not re.fullmatch(r"[A-Za-z0-9_.:,+=@-]+", v):
                 raise DoeError(f"--{name.replace('_', '-')} {v!r}: letters, digits and _ . : , + = @ - only")
@@ -90,6 +92,34 @@ class SlurmOptions:
                 raise DoeError(f"--launcher {self.launcher!r}: {exc}") from None
             if any(n != "np" for n in template_fields(self.launcher, "--launcher")):
                 raise DoeError(f"--launcher {self.launcher!r}: {{np}} is the only placeholder it may hold")
+
+
+#: Slurm's own ways of writing a time limit: minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS.
+_SLURM_TIME = re.compile(r"\d+(:\d{1,2}){0,2}|\d+-\d{1,2}(:\d{1,2}){0,2}")
+
+
+def slurm_time(text: str) -> str:
+    """A time limit for ``#SBATCH --time``: a duration with its unit (``"90 min"``, ``"2 h"``), rounded up
+    to whole minutes and written H:MM:00, or Slurm's own syntax (``2:00:00``, ``1-12``) as it is."""
+    import math
+
+    from ..errors import ParameterError
+    from ..units import parse_quantity
+
+    text = str(text).strip()
+    if _SLURM_TIME.fullmatch(text):
+        return text
+    allowed = "a duration with its unit such as '90 min' or '2 h', or Slurm's H:MM:SS"
+    if not re.fullmatch(r"[A-Za-z0-9 .+-]+", text) or re.fullmatch(r"[0-9.eE+-]+", text):
+        raise DoeError(f"--time {text!r}: {allowed}")
+    try:
+        seconds = parse_quantity(text, "time", "--time")
+    except ParameterError as exc:
+        raise DoeError(f"--time {text!r}: {exc.allowed}") from None
+    if not seconds > 0:
+        raise DoeError(f"--time {text!r}: {allowed}, above 0")
+    minutes = math.ceil(seconds / 60 - 1e-9)
+    return f"{minutes // 60}:{minutes % 60:02d}:00"
 
 
 def array_spec(numbers: Sequence[int], max_parallel: int | None = None) -> str:
@@ -244,20 +274,12 @@ class Scripts:
 def write_scripts(study: Study, runs: Sequence[StudyRun], command: RunCommand, options: SlurmOptions,
                   run_id: str | None = None, workdir: Path | None = None) -> Scripts:
     """Write ``STUDY/slurm/array.sh`` and ``collect.sh`` (atomically) and the logs folder."""
-    from ..errors import OutputError
-    from ..exporters.atomic import write_text_atomic
+    from ..exporters.study_files import write_scripts as write_executables
 
     texts = {ARRAY_SCRIPT: array_script(study, runs, command, options, run_id, workdir),
              COLLECT_SCRIPT: collect_script(study, options, run_id)}
     folder = study.path / SLURM_FOLDER
-    try:
-        folder.mkdir(exist_ok=True)
-        (study.path / LOG_FOLDER).mkdir(exist_ok=True)  # Slurm does not create the folder of --output
-        for name, text in texts.items():
-            write_text_atomic(folder / name, text)
-            (folder / name).chmod(0o755)
-    except OSError as exc:
-        raise OutputError(str(folder), exc.strerror or str(exc)) from None
+    write_executables(folder, texts, folders=[study.path / LOG_FOLDER])  # sbatch does not make --output's folder
     return Scripts(folder / ARRAY_SCRIPT, folder / COLLECT_SCRIPT)
 
 
