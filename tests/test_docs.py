@@ -68,6 +68,32 @@ WROTE = {"README.md": _readme_wrote_what_it_says, "dem.md": _dem_page_wrote_what
          "review.md": _review_page_wrote_what_it_says, "space.md": _space_page_wrote_what_it_says}
 
 
+def parse_only(args) -> None:
+    """Parse a command line as the CLI would, down to its command's options, without running it: an
+    unknown command or option or a missing argument raises click's UsageError (typer's own click)."""
+    import typer
+
+    cmd, name, rest = typer.main.get_command(app), "opener-cad", list(args)
+    parent = None
+    while hasattr(cmd, "resolve_command"):  # a group
+        ctx = cmd.make_context(name, rest, parent=parent)
+        protected = getattr(ctx, "_protected_args", None) or getattr(ctx, "protected_args", [])
+        name, cmd, rest = cmd.resolve_command(ctx, list(protected) + list(ctx.args))
+        parent = ctx
+    cmd.make_context(name, rest, parent=parent)
+
+
+@pytest.mark.parametrize("bad, message", [(["doe", "simulat", "x"], "No such command"),
+                                          (["doe", "simulate", "x", "--no-such-option"], "No such option"),
+                                          (["doe", "simulate"], "Missing parameter: study")])
+def test_a_long_command_is_parsed(bad, message):
+    """The parser of costly commands ('# ... minutes') refuses what the CLI would refuse, passes a good one."""
+    parse_only(["doe", "simulate", "studies/t2", "--jobs", "1", "--", "--steps", "10"])
+    with pytest.raises(Exception, match=message) as exc:
+        parse_only(bad)
+    assert type(exc.value).__name__ in ("UsageError", "NoSuchOption", "MissingParameter")
+
+
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
 def test_every_documented_command_runs_with_its_exit_code(page, tmp_path, monkeypatch):
     from opener_cad.design import Design
@@ -79,12 +105,8 @@ def test_every_documented_command_runs_with_its_exit_code(page, tmp_path, monkey
         if command.line in done:
             continue  # the same command shown twice runs once
         done.add(command.line)
-        if command.costly:  # a DEM run: its command and every option it names exist
-            words = [a for a in command.args if not a.startswith("-")][:2]
-            help_text = runner.invoke(app, [*words, "--help"]).output
-            assert "Usage:" in help_text, (page.name, command.line, help_text)
-            for option in (a.split("=")[0] for a in command.args if a.startswith("--")):
-                assert option in help_text, (page.name, command.line, option)
+        if command.costly:  # a DEM run: parsed down to its command's options, not run
+            parse_only(command.args)
             continue
         args = [_repository_path(a) for a in command.args] + list(ADAPT.get(command.args[:2], ()))
         result = runner.invoke(app, args)
