@@ -279,3 +279,59 @@ def test_the_docs_pages_are_linked_from_the_readme():
 
 def test_code_blocks_are_found():
     assert code_lines("    opener-cad x\n```sh\nopener-cad y\n```\nprose\n") == ["opener-cad x", "opener-cad y"]
+
+
+def _bench_study():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_study", ROOT / "benchmarks" / "bench_study.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_open_study_page_shows_the_commands_its_script_runs():
+    """docs/open-study.md's study commands are those benchmarks/bench_study.py runs (same study folder,
+    one run at a time on 2 MPI processes, dem run's own defaults)."""
+    page = [c.line for c in commands(section(ROOT / "docs" / "open-study.md", "Reproduce"))]
+    assert page == _bench_study().command_lines("studies/open", 1, 2, "")
+
+
+def test_the_open_study_page_quotes_its_run_table():
+    """Every open result quoted on docs/open-study.md is the committed run table's, beside Table 3's row of
+    the same levels; with all 17 runs, the correlation and main effects are derived again here."""
+    import csv
+
+    import numpy as np
+
+    from opener_cad.doe.results import table3_path
+
+    results = ROOT / "docs" / "open-study-results.csv"
+    text = page_text(ROOT / "docs" / "open-study.md")
+    with open(results, newline="") as fh:
+        mine = list(csv.DictReader(fh))
+    with open(table3_path(), newline="") as fh:
+        paper = list(csv.DictReader(fh))
+    key = ("D_mm", "phi_deg", "beta_deg")
+    left = list(paper)
+    pairs = []
+    for row in mine:
+        match = next(p for p in left if all(float(p[k]) == float(row[k]) for k in key))
+        left.remove(match)
+        pairs.append((row, match))
+        if row["Y1_resistance_N"]:
+            assert (f"| {row['run']} | {float(row['D_mm']):g} | {float(row['phi_deg']):g} | "
+                    f"{float(row['beta_deg']):g} | {float(row['Y1_resistance_N']):.1f} | "
+                    f"{float(match['Y1_resistance_N']):.1f} | {float(row['Y2_stability_pct']):.2f} | ") in text
+    if not all(r["Y1_resistance_N"] for r in mine):
+        return
+    for response, short in (("Y1_resistance_N", "Y1"), ("Y2_stability_pct", "Y2")):
+        a = np.array([float(o[response]) for o, _ in pairs])
+        b = np.array([float(p[response]) for _, p in pairs])
+        assert f"| {short}: Pearson r, open against Table 3 | {np.corrcoef(a, b)[0, 1]:.2f} |" in text
+        for sym, col in zip(("D", "φ", "β"), key):
+            x = np.array([float(o[col]) for o, _ in pairs])
+            hi, lo = x == x.max(), x == x.min()
+            quoted = f"main effect of {sym} ("
+            line = next(ln for ln in text.splitlines() if ln.startswith(f"| {short}: {quoted}"))
+            assert f"| {a[hi].mean() - a[lo].mean():+.1f} | {b[hi].mean() - b[lo].mean():+.1f} |" in line
