@@ -128,13 +128,14 @@ def pick(data: dict, *names: str):
 
 
 def run_cost(result: dict) -> dict:
-    """Wall time, particle count, steps and throughput of one run from its result.json."""
-    wall = pick(result, "wall_time_s", "wall_s", "wall_seconds", "wall_time")
-    particles = pick(result, "particles", "particle_count", "n_particles")
-    steps = pick(result, "steps", "n_steps", "timesteps")
-    rate = pick(result, "particle_steps_per_s", "particle_steps_per_second", "throughput")
-    return {"wall_s": wall, "particles": particles, "steps": steps, "rate": rate,
-            "np": pick(result, "np", "mpi_processes", "processes"), "bin": pick(result, "bin", "bin_mm")}
+    """Wall time, particles, steps and throughput of one run, from its result.json (issue 9's keys)."""
+    steps = result.get("steps") or {}
+    return {"wall_s": result.get("wall_time_s"), "pass_wall_s": result.get("pass_wall_time_s"),
+            "particles": result.get("particles"), "steps": steps.get("total"),
+            "motion_steps": steps.get("motion"), "particle_steps": result.get("particle_steps"),
+            "rate": result.get("particle_steps_per_s"), "np": result.get("np"),
+            "travel_mm": result.get("travel_mm"), "bin": (result.get("bin") or {}).get("name"),
+            "bin_mm": (result.get("bin") or {}).get("size_mm"), "reused_bed": (result.get("bed") or {}).get("reused")}
 
 
 # ----------------------------------------------------------------------------
@@ -267,29 +268,35 @@ def report(study: Path, args, open_rows, pairs, costs, fits, opt, simulate_wall)
 
 
 def cost_lines(costs: list[dict | None]) -> list[str]:
-    """Throughput measured and the full bin's cost, in core-hours, for the whole study."""
-    known = [c for c in costs if c and c["rate"] and c["particles"] and c["steps"]]
+    """The measured throughput, and the cost of the same study in the paper's full bin in core-hours."""
+    known = [c for c in costs if c and c["rate"] and c["particles"] and c["steps"] and c["bin_mm"]]
     if not known:
-        return ["(no run reports its particles, steps and particle-steps per second yet: no cost estimate)"]
+        return ["(no run reports its particles, steps and particle-steps per second: no cost estimate)"]
     from opener_cad.dem.soilbin import BINS
 
-    rate = sum(c["rate"] for c in known) / len(known)
-    particles = sum(c["particles"] for c in known) / len(known)
-    steps = sum(c["steps"] for c in known) / len(known)
+    def mean(key):
+        return sum(c[key] for c in known) / len(known)
+
+    rate, particles, steps, motion, travel = (mean(k) for k in ("rate", "particles", "steps", "motion_steps",
+                                                                  "travel_mm"))
     np_ = known[0]["np"] or 1
-    red, full = BINS["reduced"], BINS["full"]
-    # particles scale with the bin's volume; the steps with the distance the opener travels, its length
-    p_full = particles * (full.length_mm * full.width_mm * full.depth_mm) / (red.length_mm * red.width_mm
-                                                                           * red.depth_mm)
-    s_full = steps * full.length_mm / red.length_mm
+    length, width, depth = known[0]["bin_mm"]
+    full = BINS["full"]
+    # The particles scale with the bin's volume; the steps of the motion with the distance travelled, which
+    # grows by the difference of the bins' lengths (the pass runs until the front is near the far wall);
+    # the steps of relaxing and stopping stay.
+    p_full = particles * (full.length_mm * full.width_mm * full.depth_mm) / (length * width * depth)
+    travel_full = travel + full.length_mm - length
+    s_full = steps - motion + motion * travel_full / travel
     per_run_s = p_full * s_full / rate
     core_h = 17 * per_run_s * np_ / 3600
-    return [f"Throughput: {rate / 1e6:.2f} M particle-steps/s per run on {np_} MPI process(es) (mean of "
-            f"{len(known)} runs: {particles:.0f} particles, {steps:.0f} steps each). The paper's full bin "
-            f"({full.text}) holds about {p_full:.0f} particles (× the volume) and needs about {s_full:.0f} steps "
-            f"(× the length travelled): {per_run_s / 60:.0f} min per run at this throughput, "
-            f"**{core_h:.1f} core-hours** for the 17 runs (at {rate / np_ / 1e6:.2f} M particle-steps/s per core; "
-            "a cluster's cores are usually faster)."]
+    return [f"Throughput of the passes: {rate / 1e6:.2f} M particle-steps/s per run on {np_} MPI process(es) "
+            f"(mean of {len(known)} runs in the {length:g} × {width:g} × {depth:g} mm bin: {particles:.0f} "
+            f"particles, {steps:.0f} steps, {travel:.0f} mm of travel each). The paper's full bin ({full.text}) "
+            f"holds about {p_full:.0f} particles (× the volume) and needs about {s_full:.0f} steps "
+            f"({travel_full:.0f} mm of travel): {per_run_s / 60:.0f} min per run at this throughput, "
+            f"**{core_h:.1f} core-hours** for the 17 passes at {rate / np_ / 1e6:.2f} M particle-steps/s per "
+            "core, plus making the bed once (it is cached and reused by every design of the study)."]
 
 
 def update_doc(text: str, study: Path) -> None:
