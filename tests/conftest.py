@@ -1,4 +1,4 @@
-"""Shared fixtures: the default design built once per test session."""
+"""Shared fixtures: the default design built once per test session; a built 2-run study; a bed cache."""
 
 from __future__ import annotations
 
@@ -35,3 +35,18 @@ def default_output(default_design, tmp_path_factory):
     out = tmp_path_factory.mktemp("build") / "default"
     build_to_folder(default_design, out)
     return out
+
+
+@pytest.fixture(scope="session")
+def two_run_study_built(tmp_path_factory):
+    """Runs 1 and 2 of Table 2 as a study of their own, built once per session (tests/dem_study.py);
+    copy it before simulating."""
+    from dem_study import make_two_run_study
+
+    return make_two_run_study(tmp_path_factory.mktemp("two-run") / "study")
+
+
+@pytest.fixture(scope="session")
+def dem_beds(tmp_path_factory):
+    """One bed cache for the session's `dem run`s (a bed is made once per bin, soil, seed and process grid)."""
+    return tmp_path_factory.mktemp("dem-beds")

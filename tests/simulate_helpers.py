@@ -1,4 +1,4 @@
-"""Helpers of the study-simulation tests: a study folder, the stand-in per-run command, the table."""
+"""Helpers of the study-simulation tests: a study folder, the scripted per-run command, the table."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import shlex
 import sys
 from pathlib import Path
 
-STANDIN = Path(__file__).resolve().with_name("standin_dem_run.py")
+SCRIPTED = Path(__file__).resolve().with_name("scripted_run.py")
 CLI = [sys.executable, "-m", "opener_cad.cli"]
 
 
@@ -23,13 +23,13 @@ def make_study(folder: Path) -> Path:
     return folder
 
 
-def standin_command() -> str:
-    # STAND-IN until dem run lands (issue 9): the integration uses the real 'dem run' on a tiny bin.
-    return f"{shlex.quote(sys.executable)} {shlex.quote(str(STANDIN))} {{run_dir}} --np {{np}}"
+def scripted_command() -> str:
+    """``--command`` running tests/scripted_run.py (no simulation: the executor's paths on demand)."""
+    return f"{shlex.quote(sys.executable)} {shlex.quote(str(SCRIPTED))} {{run_dir}} --np {{np}}"
 
 
 def expected(n: int) -> tuple[float, float]:
-    """The stand-in's responses for run n (its docstring): Y1 = 300 + 10 n, Y2 = 90 + n / 10."""
+    """The scripted run's responses for run n (its docstring): Y1 = 300 + 10 n, Y2 = 90 + n / 10."""
     return 300.0 + 10 * n, 90.0 + n / 10
 
 
@@ -40,8 +40,8 @@ def table(folder: Path) -> dict[int, dict[str, str]]:
 
 
 def calls(folder: Path) -> list[dict]:
-    """The stand-in's calls, in order."""
-    path = folder / "standin_calls.txt"
+    """The scripted run's calls, in order."""
+    path = folder / "scripted_calls.txt"
     if not path.exists():
         return []
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]

@@ -1,9 +1,9 @@
 """`doe simulate` on this machine and `doe collect`: results into the run table, resumably.
 
-The per-run command here is a stand-in (tests/standin_dem_run.py) that publishes a
-result.json in issue 9's format with responses the tests predict from the run number; it
-simulates nothing. # STAND-IN until dem run lands (issue 9): the integration adds the same
-checks with the real `dem run` on a tiny bin.
+The per-run command here is the scripted one of ``--command`` (tests/scripted_run.py): it publishes a
+result.json with dem run's keys and responses the tests predict from the run number, and fails,
+publishes a malformed result or waits when a test asks; it simulates nothing. The same study with the
+real `dem run` on its tiny bin (filled, killed, resumed) is tests/test_doe_simulate_dem.py.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from opener_cad.cli import app
 from opener_cad.doe.collect import collect, find_result, format_runs, open_study, parse_runs, read_result
 from opener_cad.doe.errors import DoeError, RunResultError
 from opener_cad.doe.simulate import RunCommand, simulate
-from simulate_helpers import CLI, calls, expected, make_study, standin_command, table, write_result
+from simulate_helpers import CLI, calls, expected, make_study, scripted_command, table, write_result
 
 runner = CliRunner()
 RESULT = {"Y1_resistance_N": {"value": 391.25, "standard_error": 2.0}, "Y2_stability_pct": 95.5}
@@ -166,7 +166,7 @@ def test_a_folder_that_is_not_a_study_is_refused(tmp_path, command):
     for folder, reason in _not_studies(tmp_path):
         before = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else None
         r = runner.invoke(app, command[:2] + [str(folder)] + command[2:]
-                          + ["--command", standin_command()] * (command[1] == "simulate"))
+                          + ["--command", scripted_command()] * (command[1] == "simulate"))
         one_line_error(r, f"{folder}: not a study folder (", reason)
         if before is not None:  # nothing written into it (no logs/, no slurm/)
             assert sorted(p.name for p in folder.iterdir()) == before
@@ -175,7 +175,7 @@ def test_a_folder_that_is_not_a_study_is_refused(tmp_path, command):
 # ------------------------------------------------------------------ local executor
 def test_simulate_fills_both_responses_and_skips_finished_runs(study):
     r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "1,2", "--jobs", "2", "--np", "1",
-                            "--command", standin_command(), "--", "--steps", "7", "--tag={x}"])
+                            "--command", scripted_command(), "--", "--steps", "7", "--tag={x}"])
     assert r.exit_code == 0, r.stderr
     assert "2 simulated, 0 finished before, 0 failed" in r.stdout
     t = table(study)
@@ -191,7 +191,7 @@ def test_simulate_fills_both_responses_and_skips_finished_runs(study):
     assert all(x["cwd"] == os.getcwd() for x in c)  # relative DEM options mean what they meant here
     assert (study / "logs" / "run_01.log").read_text().startswith("# run_01: ")
     # again: nothing runs, the results are reported from the table's sources
-    r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "1-2", "--command", standin_command()])
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "1-2", "--command", scripted_command()])
     assert r.exit_code == 0, r.stderr
     assert "0 simulated, 2 finished before" in r.stdout
     assert len(calls(study)) == 2
@@ -206,15 +206,15 @@ def test_a_result_published_before_a_kill_reaches_the_table_on_the_next_run(stud
 
 
 def test_failed_runs_are_reported_and_the_others_go_on(study):
-    (study / "standin_fail_run_02").touch()
-    (study / "standin_bad_run_03").touch()
-    r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "1-3", "--command", standin_command()])
+    (study / "scripted_fail_run_02").touch()
+    (study / "scripted_bad_run_03").touch()
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "1-3", "--command", scripted_command()])
     assert r.exit_code == 1
     assert "1 simulated, 0 finished before, 2 failed" in r.stdout
     err = r.stderr
     assert f"run_02: the command ended with exit code 1; its output is in {study}/logs/run_02.log" in err
-    assert "stand-in: run_02 fails as asked" in (study / "logs" / "run_02.log").read_text()
-    assert "run_03/dem/standin/result.json: 'Y1_resistance_N' is \"lots\", not a number" in err
+    assert "scripted run: run_02 fails as asked" in (study / "logs" / "run_02.log").read_text()
+    assert "run_03/dem/scripted/result.json: 'Y1_resistance_N' is \"lots\", not a number" in err
     t = table(study)
     assert t[1]["Y1_resistance_N"] != "" and t[2]["Y1_resistance_N"] == t[3]["Y1_resistance_N"] == ""
 
@@ -256,12 +256,12 @@ def test_run_command_fills_the_placeholders(study):
 
 def _start(study, *extra):
     return subprocess.Popen(CLI + ["doe", "simulate", str(study), "--runs", "1,2", "--jobs", "2", "--np", "1",
-                                   "--command", standin_command(), *extra],
+                                   "--command", scripted_command(), *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
 def test_resume_after_a_killed_study_does_not_run_the_finished_run_again(study):
-    hold = study / "standin_hold_run_02"
+    hold = study / "scripted_hold_run_02"
     hold.touch()  # run 2 is still running when the study is killed
     proc = _start(study)
     try:
@@ -276,7 +276,7 @@ def test_resume_after_a_killed_study_does_not_run_the_finished_run_again(study):
     assert find_result(open_study(study).runs[1]) is None
     assert not [p.name for p in study.iterdir() if p.name.endswith(".tmp")]
     hold.unlink()
-    r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "1,2", "--command", standin_command()])
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "1,2", "--command", scripted_command()])
     assert r.exit_code == 0, r.stderr
     assert "1 simulated, 1 finished before" in r.stdout
     assert [x["run"] for x in calls(study)].count("run_01") == 1  # not run again
@@ -285,7 +285,7 @@ def test_resume_after_a_killed_study_does_not_run_the_finished_run_again(study):
 
 
 def test_sigterm_stops_the_running_commands_and_keeps_the_finished_runs(study):
-    hold = study / "standin_hold_run_02"
+    hold = study / "scripted_hold_run_02"
     hold.touch()
     proc = _start(study)
     try:
@@ -302,4 +302,4 @@ def test_sigterm_stops_the_running_commands_and_keeps_the_finished_runs(study):
     assert "interrupted: the finished runs are in" in err and "Traceback" not in err
     wait_for(lambda: not pid_alive(child), timeout=15, what="run 2's command to end")
     assert table(study)[2]["Y1_resistance_N"] == ""
-    assert json.loads((study / "standin_calls.txt").read_text().splitlines()[0])["run"] in ("run_01", "run_02")
+    assert json.loads((study / "scripted_calls.txt").read_text().splitlines()[0])["run"] in ("run_01", "run_02")

@@ -2,11 +2,12 @@
 
 The script's text is checked, and its shell logic is run with bash outside Slurm (the array
 index and task count set by hand), so the task's command line, launcher and skip of finished
-runs are tested by executing them. The last test submits a 2-run array through sbatch on the
-one-node cluster of .ci/slurm-up (tests/slurm_cluster.py; skipped without Slurm unless
-OPENER_CAD_REQUIRE_SLURM=1) and waits until the collect job has put both results into the
-run table. The per-run command is the stand-in tests/standin_dem_run.py.
-# STAND-IN until dem run lands (issue 9): the integration runs the real `dem run` on a tiny bin.
+runs are tested by executing them. On the one-node cluster of .ci/slurm-up (tests/slurm_cluster.py;
+skipped without Slurm unless OPENER_CAD_REQUIRE_SLURM=1): the submission logic with the scripted
+per-run command (tests/scripted_run.py: no simulation; it waits while a second submission is tried),
+the launchers starting LIGGGHTS on 2 tasks, and the judged path: a 2-run array of the real `dem run`
+(tiny bin, 2 MPI processes per task, started by srun) whose results the collect job puts into the
+run table.
 """
 
 from __future__ import annotations
@@ -27,13 +28,15 @@ from opener_cad.doe.collect import open_study
 from opener_cad.doe.errors import DoeError
 from opener_cad.doe.simulate import RunCommand, dem_run_command
 from opener_cad.doe.slurm import SlurmOptions, array_script, array_spec, collect_script, live_runs
-from simulate_helpers import CLI, calls, expected, make_study, standin_command, table, write_result
+from simulate_helpers import CLI, calls, expected, make_study, scripted_command, table, write_result
+from dem_study import TINY, liggghts_or_skip, results_of
 from slurm_cluster import slurm_cluster  # noqa: F401  (the session fixture)
 
 runner = CliRunner()
 #: the tests on the real cluster run in one pytest-xdist worker (make test: --dist loadgroup), so the
-#: session fixture starts and stops the cluster once
-on_the_cluster = pytest.mark.xdist_group("slurm")
+#: session fixture starts and stops the cluster once; the local study tests with the real engine share
+#: that worker (tests/test_doe_simulate_dem.py), so that the two never run LIGGGHTS at once
+on_the_cluster = pytest.mark.xdist_group("dem-study")
 RESULT = {"Y1_resistance_N": 391.0, "Y2_stability_pct": 95.0}
 
 
@@ -61,7 +64,7 @@ def test_the_array_holds_the_unfinished_runs_only_with_the_options_asked(study):
     r = runner.invoke(app, ["doe", "simulate", str(study), "--executor", "slurm", "--no-submit",
                             "--np", "4", "--cpus-per-task", "2", "--jobs", "3", "--time", "2:00:00",
                             "--partition", "compute", "--account", "agri42", "--sbatch-option", "--mem=8G",
-                            "--sbatch-option", "--qos=short", "--command", standin_command(),
+                            "--sbatch-option", "--qos=short", "--command", scripted_command(),
                             "--", "--soil", "clay.toml"])
     assert r.exit_code == 0, r.stderr
     assert "17 runs, 3 finished, 14 to submit" in r.stdout
@@ -97,7 +100,7 @@ def test_array_spec():
 
 def test_the_task_runs_the_command_with_the_chosen_launcher(study, tmp_path):
     st = open_study(study)
-    cmd = RunCommand.parse(standin_command() + " --tag '$HOME \"q\" `x`' --at={run}@{np}")
+    cmd = RunCommand.parse(scripted_command() + " --tag '$HOME \"q\" `x`' --at={run}@{np}")
     for launcher, want in [("srun", "srun"),
                            ("mpirun", "mpirun --allow-run-as-root -np 2"),  # the tests run as root
                            ("srun --mpi=pmi2 -n {np}", "srun --mpi=pmi2 -n 2")]:
@@ -112,7 +115,7 @@ def test_the_task_runs_the_command_with_the_chosen_launcher(study, tmp_path):
         assert last["cwd"] == str(tmp_path)  # where the study was submitted from, not where the task starts
         # the shell's special characters reach the command as they were written
         assert last["args"] == ["--np", "2", "--tag", '$HOME "q" `x`', "--at=run_03@2"]
-        (study / "run_03" / "dem" / "standin" / "result.json").unlink()
+        (study / "run_03" / "dem" / "scripted" / "result.json").unlink()
     n = len(calls(study))
     # a run finished meanwhile is not run again; an index the script does not hold is an error
     write_result(study, "run_04", RESULT)
@@ -203,13 +206,13 @@ def _squeue_empty(*jobs):
 
 def _simulate(study, *extra):
     return subprocess.run(CLI + ["doe", "simulate", str(study), "--executor", "slurm", "--runs", "1,2",
-                                 "--np", "1", "--launcher", "mpirun", "--command", standin_command(), *extra],
+                                 "--np", "1", "--launcher", "mpirun", "--command", scripted_command(), *extra],
                           capture_output=True, text=True, timeout=120)
 
 
 @on_the_cluster
 def test_a_two_run_array_through_sbatch_fills_the_run_table(slurm_cluster, study):
-    holds = [study / f"standin_hold_run_{n:02d}" for n in (1, 2)]
+    holds = [study / f"scripted_hold_run_{n:02d}" for n in (1, 2)]
     for h in holds:
         h.touch()  # both tasks wait until the second submission has been tried
     first = _simulate(study)
@@ -285,3 +288,43 @@ def test_the_launcher_starts_liggghts_on_the_tasks_of_the_array(slurm_cluster, s
     assert "1 by 1 by 2 MPI processor grid" in out, out
     log = (study / "logs" / f"run_01.slurm-{job_id}.out").read_text()
     assert "2 MPI process(es)" in log, log
+
+
+@on_the_cluster
+@pytest.mark.liggghts
+def test_a_two_run_array_of_the_real_dem_run_through_srun_fills_the_run_table(slurm_cluster, two_run_study_built,
+                                                                              dem_beds, tmp_path):
+    """The judged path: `doe simulate --executor slurm` on a built 2-run study, the default per-run command
+    (`opener-cad dem run` on the tiny bin), each array task on 2 MPI processes started by `srun`; the
+    collect job puts both responses into the run table."""
+    liggghts_or_skip()
+    study = tmp_path / "study"
+    shutil.copytree(two_run_study_built, study)
+    r = subprocess.run(CLI + ["doe", "simulate", str(study), "--executor", "slurm", "--np", "2", "--time", "20 min",
+                              "--", *TINY, "--beds", str(dem_beds)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    m = re.search(r"submitted array job (\d+) \(runs 1-2\) and collect job (\d+) after it", r.stdout)
+    assert m, r.stdout
+    array_job, collect_job = m.groups()
+    script = (study / "slurm" / "array.sh").read_text()
+    assert "#SBATCH --array=1-2" in script and "#SBATCH --ntasks=2" in script and "#SBATCH --time=0:20:00" in script
+    deadline = time.monotonic() + 1500
+    while not _squeue_empty(array_job, collect_job) and time.monotonic() < deadline:
+        time.sleep(1.0)
+    assert _squeue_empty(array_job, collect_job), "the jobs should have ended within 25 min"
+    logs = {p.name: p.read_text() for p in (study / "logs").iterdir()}
+    results = results_of(study)
+    assert sorted(results) == [1, 2], logs
+    t = table(study)
+    for n, res in results.items():
+        assert math.isclose(float(t[n]["Y1_resistance_N"]), res["Y1_resistance_N"], rel_tol=1e-9), (n, t[n])
+        assert math.isclose(float(t[n]["Y2_stability_pct"]), res["Y2_stability_pct"], rel_tol=1e-9), (n, t[n])
+        assert res["Y1_resistance_N"] > 0 and 0 < res["Y2_stability_pct"] <= 100, res
+        # LIGGGHTS was started by srun, on the task's 2 processes
+        assert res["engine"]["command"][0] == "srun", res["engine"]["command"]
+        engine_log = next((study / f"run_{n:02d}" / "dem").glob("*/log.liggghts")).read_text()
+        grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", engine_log)
+        assert grid and math.prod(int(g) for g in grid.groups()) == 2, grid
+        task_log = logs[f"run_{n:02d}.slurm-{array_job}.out"]
+        assert "2 MPI process(es), launcher: srun" in task_log, task_log
+    assert "2 runs with results (1-2; 2 new or changed)" in logs[f"collect.slurm-{collect_job}.out"]

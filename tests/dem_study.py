@@ -1,0 +1,52 @@
+"""A 2-run study built for the real `dem run` (LIGGGHTS), shared by the study tests that run the engine.
+
+Runs 1 and 2 of Table 2's design (D 400 mm, φ 10°, β 65° and D 400 mm, φ 15°, β 55°) as a study
+folder of their own (``doe.json`` and ``run_table.csv`` of 2 runs) with both runs built, made once
+per test session and copied for each test; the DEM options put every run in the tiny bin of
+`dem run` and its bed into one cache folder per session, so that the bed is made once.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+
+#: every `dem run` of these tests: the tiny bin (550 x 150 x 80 mm), the session's bed cache
+TINY = ("--bin", "tiny")
+
+
+def liggghts_or_skip() -> None:
+    if shutil.which("liggghts") is None:
+        if os.environ.get("OPENER_CAD_REQUIRE_LIGGGHTS") == "1":
+            pytest.fail("OPENER_CAD_REQUIRE_LIGGGHTS=1 but no 'liggghts' on PATH (apt-get install liggghts)")
+        pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)")
+
+
+def make_two_run_study(folder: Path) -> Path:
+    """The study folder of runs 1 and 2, both built (as `doe bbd` builds a run)."""
+    from opener_cad.doe import study
+    from opener_cad.doe.batch import build_runs
+    from opener_cad.doe.bbd import make_runs
+    from opener_cad.doe.levels import TABLE2
+
+    runs = make_runs(TABLE2)[:2]
+    study.prepare(folder, TABLE2, runs, study.DEFAULT_RESPONSES, study.plan(TABLE2, runs, 0, False, None))
+    designs = [(r.name, TABLE2.design(dict(zip(TABLE2.keys, r.actual)), r.name)) for r in runs]
+    outcomes = build_runs(designs, folder, workers=1)
+    assert [o.status for o in outcomes] == ["built", "built"], [o.error for o in outcomes]
+    return folder
+
+
+def results_of(study: Path) -> dict[int, dict]:
+    """Each run's published result.json, read here with json (not by the code under test)."""
+    out = {}
+    for n in (1, 2):
+        found = list((study / f"run_{n:02d}" / "dem").glob("*/result.json"))
+        assert len(found) <= 1, found
+        if found:
+            out[n] = json.loads(found[0].read_text())
+    return out
