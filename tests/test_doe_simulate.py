@@ -247,6 +247,18 @@ def test_slurm_options_need_the_slurm_executor(study):
     one_line_error(r, "--executor = pbs")
 
 
+def test_the_study_s_run_id_reaches_dem_run(study):
+    """With --run-id the default command asks dem run for that run folder, where the study then looks."""
+    from opener_cad.doe.simulate import dem_run_command
+
+    st = open_study(study)
+    argv = dem_run_command(["--bin", "tiny"], "r7").argv(st.runs[0], st, 2, "r7")
+    assert argv[-8:] == ["run", str(study / "run_01"), "--np", "2", "--run-id", "r7", "--bin", "tiny"]
+    assert "--run-id" not in dem_run_command(["--bin", "tiny"]).argv(st.runs[0], st, 2, None)
+    with pytest.raises(DoeError, match="--run-id: give it once"):
+        dem_run_command(["--run-id", "x"], "r7")
+
+
 def test_run_command_fills_the_placeholders(study):
     st = open_study(study)
     cmd = RunCommand.parse("x {run_dir} {run} --np={np} {study}/{run_id} '{{literal}}'")

@@ -400,7 +400,7 @@ def simulate_command(
             base = RunCommand.parse(command)
             cmd = RunCommand(base.words + literal(extra))
         else:
-            cmd = dem_run_command(extra)
+            cmd = dem_run_command(extra, run_id)
         todo = pending(st, selected, run_id)
         if cmd.requires_build:
             missing = unbuilt(todo)

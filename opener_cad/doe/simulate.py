@@ -98,13 +98,17 @@ def template_fields(word: str, option: str = "--command") -> list[str]:
     return [name for name, _, _ in fields]
 
 
-def dem_run_command(extra_args: Sequence[str] = ()) -> RunCommand:
-    """``opener-cad dem run {run_dir} --np {np}`` and the DEM options given (``--soil``, ``--steps``...).
+def dem_run_command(extra_args: Sequence[str] = (), run_id: str | None = None) -> RunCommand:
+    """``opener-cad dem run {run_dir} --np {np}``, ``--run-id {run_id}`` when the study names one, and the
+    DEM options given (``--soil``, ``--bin``, ``--steps``...).
 
     ``dem run`` (issue 9) writes run_NN/dem/<run-id>/result.json; it needs the run's build.
     """
+    if run_id is not None and "--run-id" in extra_args:
+        raise DoeError("--run-id: give it once, before '--' (the study reads the results under it)")
     return RunCommand(literal(opener_cad_argv()) + ("dem", "run", "{run_dir}", "--np", "{np}")
-                      + literal(extra_args), requires_build=True)
+                      + (("--run-id", "{run_id}") if run_id is not None else ()) + literal(extra_args),
+                      requires_build=True)
 
 
 def literal(words: Sequence[str]) -> tuple[str, ...]:
