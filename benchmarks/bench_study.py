@@ -5,7 +5,7 @@
 
 Runs, with the real ``opener-cad`` of this environment, the commands of docs/open-study.md
 (:data:`COMMANDS`, which tests/test_docs.py holds equal to the page's): ``doe bbd`` (the 17 runs of
-Table 2, built), ``doe simulate`` (``dem run`` on every run, by default on its reduced bin, N runs
+Table 2, built with 0.5 mm meshes: the DEM's moving meshes cost half of what the default 0.05 mm ones do), ``doe simulate`` (``dem run`` on every run, by default on its reduced bin, N runs
 at a time; resumable: run the script again after an interruption and only the unfinished runs are
 simulated), then ``doe fit``, ``doe optimize`` and ``doe plot`` on the open run table. It prints:
 
@@ -47,7 +47,7 @@ GOALS = "--goal Y1_resistance_N=min --goal Y2_stability_pct=max"
 #: The study's commands, as docs/open-study.md shows them ({study} is the study folder; the simulate
 #: line takes --jobs/--np and the DEM options after '--' from this script's options).
 COMMANDS = (
-    "opener-cad doe bbd --out {study}",
+    "opener-cad doe bbd --out {study} --tolerance \"0.5 mm\"",
     "opener-cad doe simulate {study} --jobs {jobs} --np {np}{dem}",
     "opener-cad doe fit {study}/run_table.csv --format json",
     "opener-cad doe optimize {study}/run_table.csv " + GOALS + " --format json",

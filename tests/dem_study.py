@@ -1,7 +1,8 @@
 """A 2-run study built for the real `dem run` (LIGGGHTS), shared by the study tests that run the engine.
 
 Runs 1 and 2 of Table 2's design (D 400 mm, φ 10°, β 65° and D 400 mm, φ 15°, β 55°) as a study
-folder of their own (``doe.json`` and ``run_table.csv`` of 2 runs) with both runs built, made once
+folder of their own (``doe.json`` and ``run_table.csv`` of 2 runs) with both runs built with 0.5 mm
+meshes, made once
 per test session and copied for each test; the DEM options put every run in the tiny bin of
 `dem run` and its bed into one cache folder per session, so that the bed is made once.
 """
@@ -15,8 +16,10 @@ from pathlib import Path
 
 import pytest
 
-#: every `dem run` of these tests: the tiny bin (550 x 150 x 80 mm), the session's bed cache
+#: every `dem run` of these tests: the tiny bin (550 x 150 x 80 mm)
 TINY = ("--bin", "tiny")
+#: the runs' meshes, as the open study builds them (the DEM's moving meshes cost half of the default's)
+MESH_DEFLECTION_MM = 0.5
 
 
 def liggghts_or_skip() -> None:
@@ -29,15 +32,19 @@ def liggghts_or_skip() -> None:
 def make_two_run_study(folder: Path) -> Path:
     """The study folder of runs 1 and 2, both built (as `doe bbd` builds a run)."""
     from opener_cad.doe import study
-    from opener_cad.doe.batch import build_runs
+    from opener_cad.doe.batch import build_runs, builder_for
     from opener_cad.doe.bbd import make_runs
     from opener_cad.doe.levels import TABLE2
 
     runs = make_runs(TABLE2)[:2]
-    study.prepare(folder, TABLE2, runs, study.DEFAULT_RESPONSES, study.plan(TABLE2, runs, 0, False, None))
+    study.prepare(folder, TABLE2, runs, study.DEFAULT_RESPONSES,
+                  study.plan(TABLE2, runs, 0, False, None, MESH_DEFLECTION_MM))
     designs = [(r.name, TABLE2.design(dict(zip(TABLE2.keys, r.actual)), r.name)) for r in runs]
-    outcomes = build_runs(designs, folder, workers=1)
+    outcomes = build_runs(designs, folder, builder=builder_for(MESH_DEFLECTION_MM), workers=1)
     assert [o.status for o in outcomes] == ["built", "built"], [o.error for o in outcomes]
+    for r in runs:  # built as `doe bbd --tolerance "0.5 mm"` builds them
+        report = json.loads((folder / r.name / "report.json").read_text())
+        assert report["tolerances"]["mesh_deflection_mm"] == MESH_DEFLECTION_MM
     return folder
 
 

@@ -233,6 +233,25 @@ def test_randomized_study_resumes_with_its_seed(tmp_path):
     assert r3.exit_code == 2 and "--randomize" in r3.output
 
 
+def test_the_runs_mesh_deflection_is_part_of_the_plan(tmp_path):
+    """--tolerance goes into doe.json; resuming with another one or without it is refused, with it resumes."""
+    import json
+
+    out = tmp_path / "s"
+    r1 = runner.invoke(app, ["doe", "bbd", "--out", str(out), "--table-only", "--tolerance", "0.5 mm"])
+    assert r1.exit_code == 0, r1.output
+    assert json.loads((out / "doe.json").read_text())["mesh_deflection_mm"] == 0.5
+    for other in (["--tolerance", "0.02 in"], []):  # 0.508 mm; the default 0.05 mm
+        r = runner.invoke(app, ["doe", "bbd", "--out", str(out), "--table-only", *other])
+        assert r.exit_code == 2 and "different plan" in r.stderr, (other, r.output)
+    r2 = runner.invoke(app, ["doe", "bbd", "--out", str(out), "--table-only", "--tolerance", "0.5mm"])
+    assert r2.exit_code == 0 and "resuming" in r2.output
+    for bad, why in (("-1 mm", "above 0 mm"), ("20 mm", "tolerance"), ("0.5 kg", "wrong unit")):
+        r = runner.invoke(app, ["doe", "bbd", "--out", str(tmp_path / "t"), "--table-only", "--tolerance", bad])
+        assert r.exit_code == 2 and why in r.stderr and len(r.stderr.strip().splitlines()) == 1, (bad, r.output)
+        assert not (tmp_path / "t").exists()
+
+
 # ------------------------------------------------------------------ the real builder, end to end
 def test_real_build_of_two_runs(tmp_path):
     """Runs 1 and 5 of Table 3 with the real CAD build, in two workers: every file, and the geometry

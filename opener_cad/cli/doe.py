@@ -16,7 +16,8 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .common import CommandGroup, ForceOption, FormatOption, SoilOption, check_format, fail, run_guarded
+from .common import (CommandGroup, ForceOption, FormatOption, SoilOption, check_format, fail, positive_length,
+                     run_guarded)
 from .review import review_summary
 
 group = CommandGroup("doe", "The Box-Behnken study: build every run, simulate them (here or on Slurm), fit the "
@@ -89,6 +90,10 @@ def bbd_command(
         "[default Y1_resistance_N, Y2_stability_pct]")] = None,
     jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", help="worker processes [default: all cores]")] = None,
     table_only: Annotated[bool, typer.Option("--table-only", help="write the run table, build nothing")] = False,
+    tolerance: Annotated[Optional[str], typer.Option(
+        "--tolerance", metavar="LENGTH", show_default=False,
+        help="mesh deflection of every run's build, a length [default 0.05 mm]; the DEM runs faster on "
+             "coarser meshes (docs/open-study.md builds with '0.5 mm')")] = None,
     force: Annotated[bool, typer.Option("--force", help="start afresh in a folder holding another study "
                                         "(clears the run table) and rebuild every run")] = False,
 ) -> None:
@@ -117,12 +122,17 @@ def bbd_command(
             s = study.saved_seed(out)
             if s is None:
                 s = secrets.randbelow(2**31)
-        runs = make_runs(lv, center_points, randomize, s)
-        plan = study.plan(lv, runs, center_points, randomize, s)
-        state = study.prepare(out, lv, runs, tuple(response or study.DEFAULT_RESPONSES), plan, force)
-        return lv, runs, state, s
+        deflection = positive_length(tolerance, "tolerance")
+        if deflection is not None:
+            from ..tolerances import Tolerances
 
-    lv, runs, state, used_seed = run_guarded(prepare)
+            Tolerances(mesh_deflection=deflection)  # refused here, before anything is written
+        runs = make_runs(lv, center_points, randomize, s)
+        plan = study.plan(lv, runs, center_points, randomize, s, deflection)
+        state = study.prepare(out, lv, runs, tuple(response or study.DEFAULT_RESPONSES), plan, force)
+        return lv, runs, state, s, deflection
+
+    lv, runs, state, used_seed, deflection = run_guarded(prepare)
     verb = {"created": "wrote", "resumed": "resuming", "replaced": "replaced"}[state]
     typer.echo(f"{verb} {out}/run_table.csv: {len(runs)} runs of a {len(lv.factors)}-factor Box-Behnken "
                f"design ({center_points} centre points"
@@ -134,7 +144,7 @@ def bbd_command(
 
     import gc
 
-    from ..doe.batch import build_runs, default_workers
+    from ..doe.batch import build_runs, builder_for, default_workers
 
     gc.enable()  # main() turned it off for a one-build command; this one may build many here (--jobs 1)
     designs = run_guarded(lambda: [(r.name, lv.design(dict(zip(lv.keys, r.actual)), r.name)) for r in runs])
@@ -147,7 +157,8 @@ def bbd_command(
             if outcome.status == "failed":
                 failed.append(outcome)
 
-        outcomes = run_guarded(build_runs, designs, out, workers=workers, force=force, progress=progress)
+        outcomes = run_guarded(build_runs, designs, out, builder=builder_for(deflection), workers=workers,
+                               force=force, progress=progress)
     built = sum(o.status == "built" for o in outcomes)
     skipped = sum(o.status == "skipped" for o in outcomes)
     typer.echo(f"{built} built, {skipped} already complete, {len(failed)} failed")

@@ -48,6 +48,23 @@ def default_builder(design: Design, folder: Path) -> None:
     build_to_folder(design, Path(folder), force=True)
 
 
+def build_with_deflection(mesh_deflection: float, design: Design, folder: Path) -> None:
+    """:func:`default_builder` with the meshes' deflection (mm) instead of the default one."""
+    from ..pipeline import build_to_folder
+    from ..tolerances import Tolerances
+
+    build_to_folder(design, Path(folder), force=True, tolerances=Tolerances(mesh_deflection=mesh_deflection))
+
+
+def builder_for(mesh_deflection: float | None) -> Builder:
+    """The builder of a study's runs: the default one, or one with this mesh deflection (mm); a
+    module-level function or a partial of one, so that it can be sent to a worker."""
+    import functools
+
+    return default_builder if mesh_deflection is None else functools.partial(build_with_deflection,
+                                                                                mesh_deflection)
+
+
 def _build_one(builder: Builder, design: Design, folder: str) -> tuple[str, float, float, str | None]:
     """(status, wall seconds, CPU seconds of this process, error) of one build."""
     start, cpu = time.perf_counter(), time.process_time()

@@ -30,12 +30,18 @@ PLAN_FILE = "doe.json"
 DEFAULT_RESPONSES = ("Y1_resistance_N", "Y2_stability_pct")
 
 
-def plan(levels: Levels, runs: Sequence[Run], center_points: int, randomize: bool, seed: int | None) -> dict:
-    return {"design": "Box-Behnken", "levels": levels.to_dict(),
-            "fixed": {k: v for k, v in levels.base.values().items()
-                      if k not in levels.keys},
-            "center_points": center_points, "randomize": randomize, "seed": seed,
-            "order": [r.std_order for r in runs]}
+def plan(levels: Levels, runs: Sequence[Run], center_points: int, randomize: bool, seed: int | None,
+         mesh_deflection: float | None = None) -> dict:
+    """The plan of a study; ``mesh_deflection`` (mm) when the runs are built with one of their own
+    (``doe bbd --tolerance``), so that resuming with another is refused."""
+    out = {"design": "Box-Behnken", "levels": levels.to_dict(),
+           "fixed": {k: v for k, v in levels.base.values().items()
+                     if k not in levels.keys},
+           "center_points": center_points, "randomize": randomize, "seed": seed,
+           "order": [r.std_order for r in runs]}
+    if mesh_deflection is not None:
+        out["mesh_deflection_mm"] = mesh_deflection
+    return out
 
 
 def run_table_text(levels: Levels, runs: Sequence[Run], responses: Sequence[str]) -> str:
