@@ -3,8 +3,8 @@
 Runs 1 and 2 of Table 2's design (D 400 mm, φ 10°, β 65° and D 400 mm, φ 15°, β 55°) as a study
 folder of their own (``doe.json`` and ``run_table.csv`` of 2 runs) with both runs built with 0.5 mm
 meshes, made once
-per test session and copied for each test; the DEM options put every run in the tiny bin of
-`dem run` and its bed into one cache folder per session, so that the bed is made once.
+per test session and copied for each test; the DEM options (:data:`TINY`) put every run in the tiny
+bin of `dem run`, and the tests give every run one bed cache per session, so that a bed is made once.
 """
 
 from __future__ import annotations
@@ -16,8 +16,12 @@ from pathlib import Path
 
 import pytest
 
-#: every `dem run` of these tests: the tiny bin (550 x 150 x 80 mm)
-TINY = ("--bin", "tiny")
+#: every `dem run` of these tests: the tiny bin (550 x 150 x 80 mm) filled with 20 mm spheres (about 750,
+#: against 6 600 of 10 mm): a pass takes about 11 s on one process instead of about 4 min (measured on
+#: this 2-core machine while it was shared). What these tests check is the study's plumbing with the
+#: real engine (the responses reach the table, a killed run is redone, srun starts the engine), not
+#: the soil's physics, which issue 9's tests and docs/open-study.md measure with 10 mm spheres.
+TINY = ("--bin", "tiny", "--particle-diameter", "20 mm")
 #: the runs' meshes, as the open study builds them (the DEM's moving meshes cost half of the default's)
 MESH_DEFLECTION_MM = 0.5
 

@@ -1,5 +1,6 @@
 """`doe simulate` with the real `dem run` (LIGGGHTS) on its tiny bin: a 2-run study filled, and resumed
-after the study was killed in the middle of its second run, without running the first again.
+after the study was killed in the middle of its second run, without running the first again
+(tests/dem_study.py: the study, and why its bin holds 20 mm spheres).
 
 Without a ``liggghts`` binary these tests skip, unless OPENER_CAD_REQUIRE_LIGGGHTS=1 (.ci/run), when
 they fail. They run in the xdist group of the other engine-heavy study tests (make test: --dist
@@ -23,7 +24,7 @@ pytestmark = [pytest.mark.liggghts, pytest.mark.xdist_group("dem-study")]
 
 
 def _simulate_argv(study, beds):
-    return CLI + ["doe", "simulate", str(study), "--jobs", "1", "--np", "2", "--", *TINY, "--beds", str(beds)]
+    return CLI + ["doe", "simulate", str(study), "--jobs", "1", "--np", "1", "--", *TINY, "--beds", str(beds)]
 
 
 def _wait_for(predicate, timeout, what):
@@ -49,12 +50,12 @@ def test_a_two_run_study_is_filled_by_dem_run_and_resumes_after_a_kill(two_run_s
     proc = subprocess.Popen(_simulate_argv(study, dem_beds), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
     try:
-        _wait_for(lambda: table(study)[1]["Y1_resistance_N"] != "" or proc.poll() is not None, 900,
+        _wait_for(lambda: table(study)[1]["Y1_resistance_N"] != "" or proc.poll() is not None, 1800,
                   "run 1's result in the run table")
         assert proc.poll() is None, proc.communicate()[0]
-        _wait_for(lambda: _engine_running_for(study, "run_02") or proc.poll() is not None, 300,
+        _wait_for(lambda: _engine_running_for(study, "run_02") or proc.poll() is not None, 600,
                   "run 2's engine")
-        time.sleep(2.0)
+        time.sleep(0.5)  # the engine is running: a pass of the tiny bin takes seconds
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.communicate()
@@ -65,7 +66,7 @@ def test_a_two_run_study_is_filled_by_dem_run_and_resumes_after_a_kill(two_run_s
     stamp = os.stat(next((study / "run_01" / "dem").glob("*/result.json")))
 
     # 2. the same command again: run 1 is skipped, run 2 runs afresh
-    again = subprocess.run(_simulate_argv(study, dem_beds), capture_output=True, text=True, timeout=900)
+    again = subprocess.run(_simulate_argv(study, dem_beds), capture_output=True, text=True, timeout=1800)
     assert again.returncode == 0, again.stdout + again.stderr
     assert "1 simulated, 1 finished before, 0 failed" in again.stdout, again.stdout
     assert "[1/2] run_01: finished before" in again.stdout
@@ -81,6 +82,6 @@ def test_a_two_run_study_is_filled_by_dem_run_and_resumes_after_a_kill(two_run_s
         assert math.isclose(float(t[n]["Y2_stability_pct"]), y2, rel_tol=1e-9), (n, t[n], y2)
         assert y1 > 0, f"run {n}: the soil must resist the opener (Y1 = {y1} N)"
         assert 0 < y2 <= 100, f"run {n}: Y2 = {y2} % is no stability"
-        assert r["bin"]["name"] == "tiny" and r["np"] == 2
+        assert r["bin"]["name"] == "tiny" and r["np"] == 1 and r["particle_diameter_mm"] == 20.0
     # the two designs differ, and so do their runs
     assert results[1]["design"] != results[2]["design"]
