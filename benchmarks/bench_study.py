@@ -1,6 +1,6 @@
 """The paper's study with open simulations: the 17 runs of Table 2 in LIGGGHTS, beside Table 3.
 
-    .venv/bin/python benchmarks/bench_study.py [--study outputs/open-study] [--np 2] [--jobs 1]
+    .venv/bin/python benchmarks/bench_study.py [--study outputs/open-study] [--jobs 2] [--np 1]
         [--nice 10] [--dem-args "--bin reduced"] [--update-doc]
 
 Runs, with the real ``opener-cad`` of this environment, the commands of docs/open-study.md
@@ -127,6 +127,20 @@ def pick(data: dict, *names: str):
     return None
 
 
+def run_span(study: Path, rows: list[dict]) -> tuple[float, int] | None:
+    """(seconds, runs) from the start of the first finished run to the end of the last, from each
+    result.json's time of writing and wall time: the study's wall time as it ran, pauses included."""
+    spans = []
+    for row in rows:
+        found = sorted((study / row["folder"] / "dem").glob("*/result.json"))
+        if found:
+            end = found[-1].stat().st_mtime
+            spans.append((end - json.loads(found[-1].read_text(encoding="utf-8"))["wall_time_s"], end))
+    if not spans:
+        return None
+    return max(e for _, e in spans) - min(s for s, _ in spans), len(spans)
+
+
 def run_cost(result: dict) -> dict:
     """Wall time, particles, steps and throughput of one run, from its result.json (issue 9's keys)."""
     steps = result.get("steps") or {}
@@ -210,17 +224,21 @@ def report(study: Path, args, open_rows, pairs, costs, fits, opt, simulate_wall)
     walls = [c["wall_s"] for c in costs if c and c["wall_s"] is not None]
     if walls:
         total = sum(walls)
-        lines.append(f"Wall time of the runs: {total / 60:.1f} min in all for {len(walls)} runs (mean "
-                     f"{total / len(walls):.0f} s, range {min(walls):.0f}–{max(walls):.0f} s, each run's own "
-                     f"wall time from its result.json); target for 17 runs: under {TARGET_MINUTES:.0f} min.")
+        lines.append(f"Wall time of the runs, each its own (result.json): {total / 60:.1f} min summed over "
+                     f"{len(walls)} runs (mean {total / len(walls):.0f} s, range {min(walls):.0f}–{max(walls):.0f} s); "
+                     f"target for the 17: under {TARGET_MINUTES:.0f} min of the study's wall time (below).")
         if len(walls) < n:
             rest = (n - len(walls)) * total / len(walls)
             lines.append(f"Projected for the {n - len(walls)} unfinished runs: {rest / 60:.0f} min more at the "
                          f"mean so far ({(total + rest) / 60:.0f} min for all {n}).")
-        else:
-            verdict = "met" if total / 60 < TARGET_MINUTES else "missed"
-            lines.append(f"17 runs in {total / 60:.1f} min: target {verdict}"
-                         + ("" if verdict == "met" else f" by {total / 60 - TARGET_MINUTES:.1f} min") + ".")
+
+    span = run_span(study, open_rows)
+    if span is not None:
+        seconds, count = span
+        lines.append(f"Wall time of the study as it ran ({args.jobs} run(s) at a time): {seconds / 60:.1f} min from "
+                     f"the start of the first of its {count} finished runs to the end of the last" +
+                     (f"; projected for all {n}: {seconds / 60 * n / count:.0f} min" if count < n else
+                      f": target of 40 min {'met' if seconds / 60 < TARGET_MINUTES else 'missed'}") + ".")
     if simulate_wall is not None:
         lines.append(f"This call of `doe simulate` took {simulate_wall / 60:.1f} min of wall time.")
     lines.append("")
@@ -322,8 +340,8 @@ def update_doc(text: str, study: Path) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--study", default="outputs/open-study", help="study folder [default outputs/open-study]")
-    ap.add_argument("--jobs", type=int, default=1, help="runs at a time [default 1]")
-    ap.add_argument("--np", type=int, default=2, help="MPI processes per run [default 2]")
+    ap.add_argument("--jobs", type=int, default=2, help="runs at a time [default 2]")
+    ap.add_argument("--np", type=int, default=1, help="MPI processes per run [default 1]")
     ap.add_argument("--nice", type=int, default=0, help="run everything at this niceness (the DEM too)")
     ap.add_argument("--dem-args", default="", help="options for every 'dem run', e.g. '--bin tiny'")
     ap.add_argument("--simulate-args", default="", help="more options of 'doe simulate' (e.g. --runs 1-4)")

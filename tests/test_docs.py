@@ -294,7 +294,7 @@ def test_the_open_study_page_shows_the_commands_its_script_runs():
     """docs/open-study.md's study commands are those benchmarks/bench_study.py runs (same study folder,
     one run at a time on 2 MPI processes, dem run's own defaults)."""
     page = [c.line for c in commands(section(ROOT / "docs" / "open-study.md", "Reproduce"))]
-    assert page == _bench_study().command_lines("outputs/open-study", 1, 2, "")
+    assert page == _bench_study().command_lines("outputs/open-study", 2, 1, "")
 
 
 def test_the_open_study_page_quotes_its_run_table():
