@@ -148,8 +148,10 @@ def run_cost(result: dict) -> dict:
             "particles": result.get("particles"), "steps": steps.get("total"),
             "motion_steps": steps.get("motion"), "particle_steps": result.get("particle_steps"),
             "rate": result.get("particle_steps_per_s"), "np": result.get("np"),
+            "pass_cpu_s": result.get("pass_cpu_time_s"), "load": (result.get("load_average") or {}).get("start"),
             "travel_mm": result.get("travel_mm"), "bin": (result.get("bin") or {}).get("name"),
-            "bin_mm": (result.get("bin") or {}).get("size_mm"), "reused_bed": (result.get("bed") or {}).get("reused")}
+            "bin_mm": (result.get("bin") or {}).get("size_mm"), "reused_bed": (result.get("bed") or {}).get("reused"),
+            "bed_cpu_s": (result.get("bed") or {}).get("made_cpu_s")}
 
 
 # ----------------------------------------------------------------------------
@@ -308,13 +310,30 @@ def cost_lines(costs: list[dict | None]) -> list[str]:
     s_full = steps - motion + motion * travel_full / travel
     per_run_s = p_full * s_full / rate
     core_h = 17 * per_run_s * np_ / 3600
-    return [f"Throughput of the passes: {rate / 1e6:.2f} M particle-steps/s per run on {np_} MPI process(es) "
-            f"(mean of {len(known)} runs in the {length:g} × {width:g} × {depth:g} mm bin: {particles:.0f} "
-            f"particles, {steps:.0f} steps, {travel:.0f} mm of travel each). The paper's full bin ({full.text}) "
-            f"holds about {p_full:.0f} particles (× the volume) and needs about {s_full:.0f} steps "
-            f"({travel_full:.0f} mm of travel): {per_run_s / 60:.0f} min per run at this throughput, "
-            f"**{core_h:.1f} core-hours** for the 17 passes at {rate / np_ / 1e6:.2f} M particle-steps/s per "
-            "core, plus making the bed once (it is cached and reused by every design of the study)."]
+    lines = [f"Throughput of the passes: {rate / 1e6:.2f} M particle-steps/s of wall time per run on {np_} MPI "
+             f"process(es) (mean of {len(known)} runs in the {length:g} × {width:g} × {depth:g} mm bin: {particles:.0f} "
+             f"particles, {steps:.0f} steps, {travel:.0f} mm of travel each), on a machine whose load average was "
+             f"{min(c['load'][0] for c in known if c['load']):.1f}–{max(c['load'][0] for c in known if c['load']):.1f} "
+             "when the runs started (2 cores: the runs got a fraction of a core)."]
+    cpu = [c for c in known if c["pass_cpu_s"]]
+    if cpu:
+        # CPU time does not depend on how the cores were shared: the cost per core-second
+        rate_cpu = sum(c["particle_steps"] / c["pass_cpu_s"] for c in cpu) / len(cpu)
+        pass_cpu = sum(c["pass_cpu_s"] for c in cpu) / len(cpu)
+        core_h_cpu = 17 * p_full * s_full / rate_cpu / 3600
+        beds = [c["bed_cpu_s"] for c in known if c["reused_bed"] is False and c["bed_cpu_s"]]
+        bed = f" ({beds[0]:.0f} s of CPU here)" if beds else ""
+        lines.append(f"Per CPU second the passes did {rate_cpu / 1e6:.2f} M particle-steps (mean pass: {pass_cpu:.0f} s "
+                     f"of CPU): on 2 free cores, 2 runs at a time, the 17 passes of this bin take about "
+                     f"{17 * pass_cpu / 2 / 60:.0f} min, plus one bed{bed}. The paper's full bin ({full.text}) holds about "
+                     f"{p_full:.0f} particles (× the volume) and needs about {s_full:.0f} steps ({travel_full:.0f} mm of "
+                     f"travel): **{core_h_cpu:.1f} core-hours** for its 17 passes at this rate per core "
+                     f"({p_full * s_full / rate_cpu / 60:.0f} min of one core per run), plus one bed; at the wall-time "
+                     f"throughput measured here, {core_h:.0f} core-hours.")
+    else:
+        lines.append(f"The paper's full bin ({full.text}): about {p_full:.0f} particles and {s_full:.0f} steps per run, "
+                     f"{core_h:.1f} core-hours for the 17 passes at the wall-time throughput measured here.")
+    return lines
 
 
 def update_doc(text: str, study: Path) -> None:
