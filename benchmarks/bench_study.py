@@ -151,7 +151,8 @@ def run_cost(result: dict) -> dict:
             "pass_cpu_s": result.get("pass_cpu_time_s"), "load": (result.get("load_average") or {}).get("start"),
             "travel_mm": result.get("travel_mm"), "bin": (result.get("bin") or {}).get("name"),
             "bin_mm": (result.get("bin") or {}).get("size_mm"), "reused_bed": (result.get("bed") or {}).get("reused"),
-            "bed_cpu_s": (result.get("bed") or {}).get("made_cpu_s")}
+            "bed_cpu_s": (result.get("bed") or {}).get("made_cpu_s"), "y1_se": result.get("Y1_se_N"),
+            "window": result.get("Y1_window_s"), "seed": result.get("seed")}
 
 
 # ----------------------------------------------------------------------------
@@ -202,6 +203,11 @@ def y1_targets(cmp: dict) -> list[tuple[str, bool, str]]:
 # ----------------------------------------------------------------------------
 # the report
 
+def window_text(c: dict | None) -> str:
+    """The steady window of Y1 (s), as the run's result.json gives it."""
+    return f"{c['window'][0]:.3f}–{c['window'][1]:.3f}" if c and c.get("window") else "–"
+
+
 def fmt(v: float, digits: int = 1) -> str:
     return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
 
@@ -215,12 +221,14 @@ def report(study: Path, args, open_rows, pairs, costs, fits, opt, simulate_wall)
                  + f", under `nice -n {args.nice}` on {os.cpu_count()} cores shared with other work.")
     lines.append("")
     lines.append("| run | D (mm) | φ (°) | β (°) | Y1 open (N) | Y1 Table 3 (N) | Y2 open (%) | Y2 Table 3 (%) "
-                 "| wall (s) |")
-    lines.append("|---|---|---|---|---|---|---|---|---|")
+                 "| Y1's SE (N) | Y1's window (s) | wall (s) |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
     for (o, p), c in zip(pairs, costs):
         lines.append(f"| {o['run']} | {float(o['D_mm']):g} | {float(o['phi_deg']):g} | {float(o['beta_deg']):g} "
                      f"| {fmt(number(o['Y1_resistance_N']))} | {fmt(number(p['Y1_resistance_N']))} "
                      f"| {fmt(number(o['Y2_stability_pct']), 2)} | {fmt(number(p['Y2_stability_pct']), 2)} "
+                     f"| {fmt(c['y1_se']) if c else '–'} "
+                     f"| {window_text(c)} "
                      f"| {fmt(c['wall_s'], 0) if c else '–'} |")
     lines.append("")
     walls = [c["wall_s"] for c in costs if c and c["wall_s"] is not None]
@@ -247,8 +255,13 @@ def report(study: Path, args, open_rows, pairs, costs, fits, opt, simulate_wall)
     lines += cost_lines(costs)
     if len(done) < n:
         lines.append("")
-        lines.append(f"Not every run is simulated: the comparison with Table 3 needs all {n}; run the script "
-                     "again to resume.")
+        lines.append(f"Not every run is simulated: the comparison with Table 3 needs all {n} (the main effects "
+                     "compare balanced halves of the design); run the script again to resume.")
+        finished = [(o, p) for o, p in pairs if o["Y1_resistance_N"] not in ("", None)]
+        if len(finished) >= 3:
+            rs = ", ".join(f"{short} r = {pearson([number(o[key]) for o, _ in finished], [number(p[key]) for _, p in finished]):.2f}"
+                           for key, short, _ in RESPONSES)
+            lines.append(f"Partial, over the {len(finished)} finished runs only (not the issue's figure): {rs}.")
         return "\n".join(lines) + "\n"
     cmp = comparison(pairs)
     lines.append("")
