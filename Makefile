@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 SOURCES := $(shell find opener_cad rules soils -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench mutate clean
 
 $(STAMP): pyproject.toml $(SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -27,6 +27,17 @@ demo: $(STAMP)
 test: $(STAMP)
 	sh tools/debian-packages.sh $(RENDER_PACKAGES)
 	$(BIN)/python -m pytest -n 2 --dist loadgroup -q
+
+# Mutation testing of the core modules (docs/mutation.md): long, and part of neither `make test` nor CI.
+# All of them: make mutate; one: make mutate MODULE=opener_cad/frame.py (or MODULE=frame).
+MUTATE_STAMP := $(VENV)/.installed-mutate
+
+$(MUTATE_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet '.[test,mutate]'
+	touch $(MUTATE_STAMP)
+
+mutate: $(MUTATE_STAMP)
+	nice -n 5 $(BIN)/python benchmarks/mutation.py $(if $(MODULE),--module $(MODULE))
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_build.py

@@ -1,0 +1,378 @@
+"""Mutation testing of the modules whose numbers everything else trusts (``make mutate``, docs/mutation.md).
+
+For each module of ``benchmarks/mutation.toml`` this runs mutmut in a work folder of its own,
+``outputs/mutation/<module>/``: the repository's ``opener_cad/``, ``tests/``, ``rules/`` and
+``pyproject.toml`` are linked there, and a ``setup.cfg`` written for the module tells mutmut to mutate
+that one file and to select tests only from the module's list. mutmut then runs each mutant against
+the tests of that list that called the mutated function (per-function test selection, from its own
+stats run), stopping at the first failure.
+
+The verdicts are read back from mutmut's records; a surviving mutant listed in
+``benchmarks/mutation-equivalents.toml`` (matched by its function and its diff, not by a line number)
+counts as equivalent and leaves the score's denominator. The score per module, every survivor with its
+file and line, the equivalents with their reasons and the times are printed, stored in
+``benchmarks/mutation-results.json`` (one entry per module, so a run of one module updates its entry)
+and rendered into ``benchmarks/mutation-report.md``.
+
+    python benchmarks/mutation.py                                  # every module
+    python benchmarks/mutation.py --module opener_cad/frame.py     # one module (repeatable)
+    python benchmarks/mutation.py --module frame --keep --survivors  # re-run last survivors only
+
+mutmut does not mutate decorated functions (``@property``) nor module-level constants; the report
+lists them per module so that what lies outside the score is in view.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import fnmatch
+import json
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "benchmarks" / "mutation.toml"
+EQUIVALENTS = ROOT / "benchmarks" / "mutation-equivalents.toml"
+RESULTS = ROOT / "benchmarks" / "mutation-results.json"
+REPORT = ROOT / "benchmarks" / "mutation-report.md"
+WORK = ROOT / "outputs" / "mutation"
+LINKED = ("opener_cad", "tests", "rules", "pyproject.toml")
+TARGET = 95.0  # % per module, equivalents excluded (issue 13)
+MAX_EQUIVALENT_SHARE = 5.0  # % of a module's mutants
+
+#: mutmut's verdicts that count as detected (a timeout or a kill by signal is a changed behaviour too).
+DETECTED = ("killed", "timeout", "segfault", "caught by type check")
+
+
+# ----------------------------------------------------------------------------
+# the configuration
+
+def load_modules() -> list[dict]:
+    data = tomllib.loads(CONFIG.read_text(encoding="utf-8"))
+    if data.get("format") != 1:
+        raise SystemExit(f"{CONFIG}: format = 1 expected")
+    modules = data["module"]
+    for m in modules:
+        if not (ROOT / m["path"]).is_file():
+            raise SystemExit(f"{CONFIG}: no such module {m['path']}")
+        for t in m["tests"]:
+            if not (ROOT / t.split("::")[0]).is_file():
+                raise SystemExit(f"{CONFIG}: {m['path']}: no such test file {t}")
+    return modules
+
+
+def load_equivalents() -> list[dict]:
+    if not EQUIVALENTS.is_file():
+        return []
+    items = tomllib.loads(EQUIVALENTS.read_text(encoding="utf-8")).get("equivalent", [])
+    for e in items:
+        for key in ("module", "function", "before", "after", "reason"):
+            if not str(e.get(key, "")).strip():
+                raise SystemExit(f"{EQUIVALENTS}: an entry without {key!r}: {e}")
+    return items
+
+
+def slug(path: str) -> str:
+    return path.removeprefix("opener_cad/").removesuffix(".py").replace("/", ".")
+
+
+def select(modules: list[dict], wanted: list[str]) -> list[dict]:
+    if not wanted:
+        return modules
+    out = []
+    for w in wanted:
+        found = [m for m in modules if w in (m["path"], slug(m["path"]), Path(m["path"]).name, Path(m["path"]).stem)]
+        if not found:
+            known = ", ".join(m["path"] for m in modules)
+            raise SystemExit(f"--module {w}: not a module of {CONFIG.name} (they are {known})")
+        out += [m for m in found if m not in out]
+    return out
+
+
+# ----------------------------------------------------------------------------
+# mutant names: opener_cad.frame.x_eq20_width__mutmut_3, opener_cad.frame.xǁOpenerFrameǁgap_at__mutmut_2
+
+def dotted(path: str) -> str:
+    return path.removesuffix(".py").replace("/", ".")
+
+
+def function_of(key: str, path: str) -> str:
+    """'eq20_width' or 'OpenerFrame.gap_at' from a mutant's name."""
+    mangled = key[len(dotted(path)) + 1:].rsplit("__mutmut_", 1)[0]
+    if mangled.startswith("xǁ"):
+        return ".".join(mangled[2:].split("ǁ"))
+    return mangled.removeprefix("x_")
+
+
+def mutant_glob(path: str, function: str) -> str:
+    cls, _, name = function.rpartition(".")
+    mangled = f"xǁ{cls}ǁ{name}" if cls else f"x_{name}"
+    return f"{dotted(path)}.{mangled}__mutmut_*"
+
+
+def in_scope(function: str, module: dict) -> bool:
+    wanted = module.get("functions")
+    return not wanted or any(fnmatch.fnmatchcase(function, w) for w in wanted)
+
+
+# ----------------------------------------------------------------------------
+# one module
+
+def write_workdir(module: dict, keep: bool) -> Path:
+    work = WORK / slug(module["path"])
+    if work.exists() and not keep:
+        shutil.rmtree(work)
+    work.mkdir(parents=True, exist_ok=True)
+    for name in LINKED:
+        link = work / name
+        if not link.is_symlink():
+            link.symlink_to(ROOT / name)
+    lines = ["[mutmut]", "source_paths = opener_cad", f"only_mutate = {module['path']}", "also_copy = rules/",
+             "pytest_add_cli_args_test_selection ="]
+    lines += [f"    {t}" for t in module["tests"]]
+    # no cache folder in the copies; forkserver: every mutant's worker is forked from a process that has
+    # imported the tests but run none, so no OCCT thread pool or build cache is shared between mutants
+    lines += ["pytest_add_cli_args =", "    -p", "    no:cacheprovider", "process_isolation = forkserver",
+              "use_git_change_detection = false", ""]
+    (work / "setup.cfg").write_text("\n".join(lines), encoding="utf-8")
+    return work
+
+
+def run_mutmut(module: dict, work: Path, max_children: int, names: list[str]) -> tuple[float, float]:
+    """Run ``mutmut run`` in ``work``; (wall s, CPU s of the children)."""
+    argv = [str(Path(sys.executable).parent / "mutmut"), "run", "--max-children", str(max_children)]
+    if names:
+        argv += names
+    elif module.get("functions"):
+        argv += [mutant_glob(module["path"], f) for f in module["functions"]]
+    env = dict(os.environ, PYTHONHASHSEED="0")  # the same order of a mutant's tests on every run
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    with open(work / "mutmut.log", "w", encoding="utf-8") as log:
+        done = subprocess.run(argv, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT)
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode != 0:
+        tail = (work / "mutmut.log").read_text(encoding="utf-8", errors="replace")[-3000:]
+        raise SystemExit(f"mutmut failed on {module['path']} (exit {done.returncode}); the end of "
+                         f"{work / 'mutmut.log'}:\n{tail}")
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return wall, cpu
+
+
+def read_verdicts(module: dict, work: Path) -> list[dict]:
+    """Every mutant of the module in scope: name, function, line, status, and the diff of a survivor."""
+    here = os.getcwd()
+    os.chdir(work)
+    try:
+        from mutmut import configuration
+        from mutmut.mutation.data import SourceFileMutationData
+        from mutmut.mutation.diff_apply import get_diff_for_mutant
+        from mutmut.stats import status_by_exit_code
+
+        configuration.reset_config()
+        data = SourceFileMutationData(path=Path(module["path"]))
+        data.load()
+        out = []
+        for key, code in data.exit_code_by_key.items():
+            function = function_of(key, module["path"])
+            if not in_scope(function, module):
+                continue
+            span = data.source_span_by_key.get(key)
+            item = {"name": key, "function": function, "line": span.start_line if span else None,
+                    "status": status_by_exit_code[code]}
+            if item["status"] not in DETECTED:
+                diff = get_diff_for_mutant(key, path=Path(module["path"])).splitlines()
+                item["before"] = "\n".join(x[1:].strip() for x in diff if x.startswith("-") and not x.startswith("---"))
+                item["after"] = "\n".join(x[1:].strip() for x in diff if x.startswith("+") and not x.startswith("+++"))
+            out.append(item)
+        return sorted(out, key=lambda m: (m["line"] or 0, m["name"]))
+    finally:
+        os.chdir(here)
+
+
+def _norm(text: str) -> str:
+    return "\n".join(line.strip() for line in text.strip().splitlines())
+
+
+def summarise(module: dict, verdicts: list[dict], equivalents: list[dict]) -> dict:
+    mine = [e for e in equivalents if e["module"] == module["path"]]
+    used = set()
+    survivors, equivalent, detected = [], [], 0
+    for v in verdicts:
+        if v["status"] in DETECTED:
+            detected += 1
+            continue
+        match = next((i for i, e in enumerate(mine) if e["function"] == v["function"]
+                      and _norm(e["before"]) == _norm(v["before"]) and _norm(e["after"]) == _norm(v["after"])), None)
+        if match is not None and v["status"] == "survived":
+            used.add(match)
+            equivalent.append(dict(v, reason=mine[match]["reason"].strip()))
+        else:
+            survivors.append(v)
+    total = len(verdicts)
+    scored = total - len(equivalent)
+    stale = [dict(e) for i, e in enumerate(mine) if i not in used]
+    return {
+        "module": module["path"], "tests": module["tests"], "functions": module.get("functions", []),
+        "mutants": total, "detected": detected, "survived": len(survivors), "equivalent": len(equivalent),
+        "by_status": {s: sum(v["status"] == s for v in verdicts) for s in sorted({v["status"] for v in verdicts})},
+        "score": round(100.0 * detected / scored, 2) if scored else 100.0,
+        "equivalent_share": round(100.0 * len(equivalent) / total, 2) if total else 0.0,
+        "survivors": survivors, "equivalents": equivalent, "stale_equivalents": stale,
+        "unmutated": unmutated(module["path"]),
+    }
+
+
+def unmutated(path: str) -> dict:
+    """What mutmut leaves alone in a module: decorated functions and module-level constants."""
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    decorated, constants = [], []
+
+    def plain(d):
+        return isinstance(d, ast.Name) and d.id in ("staticmethod", "classmethod")
+
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            inner = node.body if isinstance(node, ast.ClassDef) else []
+            for f in [node] + inner:
+                if isinstance(f, ast.FunctionDef) and f.decorator_list and not all(plain(d) for d in f.decorator_list):
+                    decorated.append(f"{node.name}.{f.name}" if f is not node else f.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            constants += [t.id for t in targets if isinstance(t, ast.Name)]
+    return {"decorated": decorated, "constants": constants}
+
+
+# ----------------------------------------------------------------------------
+# output
+
+def print_module(r: dict) -> None:
+    flag = "" if r["score"] >= TARGET else f"  (below the {TARGET:g} % target)"
+    print(f"{r['module']}: {r['score']:.1f} %  ({r['mutants']} mutants: {r['detected']} killed, "
+          f"{r['survived']} survived, {r['equivalent']} equivalent){flag}")
+    for s in r["survivors"]:
+        change = f"{s['before']}  ->  {s['after']}".replace("\n", " / ")
+        print(f"    survived [{s['status']}] {r['module']}:{s['line']}  {s['name']}\n        {change}")
+    for e in r["stale_equivalents"]:
+        print(f"    equivalents list: no surviving mutant matches {e['function']}: {e['before']!r} -> {e['after']!r}")
+    if r["equivalent_share"] > MAX_EQUIVALENT_SHARE:
+        print(f"    equivalents are {r['equivalent_share']:.1f} % of the mutants (at most {MAX_EQUIVALENT_SHARE:g} %)")
+
+
+def _cell(text: str) -> str:
+    return "`" + text.replace("\n", " / ").replace("|", "\\|").replace("`", "'") + "`" if text else "(removed)"
+
+
+def render(results: dict) -> str:
+    rows = [results[k] for k in sorted(results)]
+    total = {k: sum(r[k] for r in rows) for k in ("mutants", "detected", "survived", "equivalent")}
+    scored = total["mutants"] - total["equivalent"]
+    out = ["# Mutation-testing report", "",
+           "Written by `python benchmarks/mutation.py` (`make mutate`; `docs/mutation.md` says how it works "
+           "and how to read it) from `benchmarks/mutation-results.json`. Do not edit by hand: a re-run "
+           "writes it again.", "",
+           f"mutmut {rows[0]['mutmut'] if rows else '?'}; score = detected / (mutants - equivalent); "
+           f"target {TARGET:g} % per module, equivalents at most {MAX_EQUIVALENT_SHARE:g} % of a module's mutants.", "",
+           "| module | mutants | killed | survived | equivalent | score |", "|---|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        out.append(f"| `{r['module']}`{' (' + ', '.join(r['functions']) + ')' if r['functions'] else ''} | "
+                   f"{r['mutants']} | {r['detected']} | {r['survived']} | {r['equivalent']} | {r['score']:.1f} % |")
+    out.append(f"| all | {total['mutants']} | {total['detected']} | {total['survived']} | {total['equivalent']} | "
+               f"{100.0 * total['detected'] / scored if scored else 100.0:.1f} % |")
+    out += ["", "'killed' counts every detected mutant: failed tests, and the few timeouts "
+            "(a mutant that makes a loop run on is detected too); the verdicts by mutmut's own names are in "
+            "the results file.", "", "## Survivors", ""]
+    survivors = [(r, s) for r in rows for s in r["survivors"]]
+    if not survivors:
+        out.append("None.")
+    for r, s in survivors:
+        out.append(f"- `{r['module']}:{s['line']}` `{s['name']}` ({s['status']}): "
+                   f"{_cell(s['before'])} → {_cell(s['after'])}")
+    out += ["", "## Equivalent mutants", "",
+            "Listed in `benchmarks/mutation-equivalents.toml` (matched by function and diff), each with the "
+            "reason it cannot change a result.", ""]
+    for r in rows:
+        for e in r["equivalents"]:
+            out.append(f"- `{r['module']}:{e['line']}` `{e['name']}`: {_cell(e['before'])} → {_cell(e['after'])}. "
+                       f"{e['reason']}")
+        for e in r["stale_equivalents"]:
+            out.append(f"- stale entry (no surviving mutant matches it): `{r['module']}` {e['function']}: "
+                       f"{_cell(e['before'])} → {_cell(e['after'])}")
+    out += ["", "## Outside mutmut's reach", "",
+            "mutmut mutates the bodies of plain functions and methods; it leaves decorated functions "
+            "(properties) and module-level constants alone. `docs/mutation.md` names the tests that guard them.", ""]
+    for r in rows:
+        u = r["unmutated"]
+        if u["decorated"] or u["constants"]:
+            parts = []
+            if u["decorated"]:
+                parts.append("properties " + ", ".join(f"`{d}`" for d in u["decorated"]))
+            if u["constants"]:
+                parts.append("constants " + ", ".join(f"`{c}`" for c in u["constants"]))
+            out.append(f"- `{r['module']}`: " + "; ".join(parts))
+    out += ["", "## Times of the runs that wrote this report", "",
+            "Wall time on the 2-core machine (shared with other work while it ran, so wall times are an "
+            "upper bound) and the CPU time of mutmut and its workers.", "",
+            "| module | tests listed | wall | CPU |", "|---|---:|---:|---:|"]
+    for r in rows:
+        out.append(f"| `{r['module']}` | {len(r['tests'])} | {r['wall_s'] / 60:.1f} min | {r['cpu_s'] / 60:.1f} min |")
+    out.append(f"| all | | {sum(r['wall_s'] for r in rows) / 60:.1f} min | {sum(r['cpu_s'] for r in rows) / 60:.1f} min |")
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--module", action="append", default=[],
+                    help="a module of benchmarks/mutation.toml (path, or name like 'frame'); repeatable")
+    ap.add_argument("--max-children", type=int, default=2, help="mutants tested at once (default 2)")
+    ap.add_argument("--keep", action="store_true",
+                    help="reuse the work folder and mutmut's records of the last run (development)")
+    ap.add_argument("--survivors", action="store_true",
+                    help="with --keep: test again only the last run's survivors")
+    args = ap.parse_args(argv)
+    from importlib.metadata import version
+
+    modules = select(load_modules(), args.module)
+    equivalents = load_equivalents()
+    results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.is_file() else {}
+    results = {k: v for k, v in results.items() if any(m["path"] == k for m in load_modules())}
+    for module in modules:
+        print(f"{module['path']}: mutmut on {len(module['tests'])} test selections "
+              f"(log: {(WORK / slug(module['path']) / 'mutmut.log').relative_to(ROOT)})", flush=True)
+        names = []
+        if args.survivors:
+            if not args.keep:
+                raise SystemExit("--survivors needs --keep")
+            names = [s["name"] for s in results.get(module["path"], {}).get("survivors", [])]
+            names += [s["name"] for s in results.get(module["path"], {}).get("equivalents", [])]
+            if not names:
+                print("    no survivors to test again")
+                continue
+        work = write_workdir(module, args.keep)
+        wall, cpu = run_mutmut(module, work, args.max_children, names)
+        r = summarise(module, read_verdicts(module, work), equivalents)
+        previous = results.get(module["path"], {})
+        if names:  # a partial re-run: the run's time adds to the full run it completes
+            wall, cpu = wall + previous.get("wall_s", 0.0), cpu + previous.get("cpu_s", 0.0)
+        r.update(wall_s=round(wall, 1), cpu_s=round(cpu, 1), mutmut=version("mutmut"))
+        results[module["path"]] = r
+        print_module(r)
+        print(f"    {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
+        RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+        REPORT.write_text(render(results), encoding="utf-8")
+    rows = [results[m["path"]] for m in modules if m["path"] in results]
+    low = [r["module"] for r in rows if r["score"] < TARGET or r["equivalent_share"] > MAX_EQUIVALENT_SHARE]
+    print(f"report: {REPORT.relative_to(ROOT)}" + (f"; below target: {', '.join(low)}" if low else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
