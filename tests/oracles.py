@@ -103,3 +103,49 @@ def disk_volume(design):
     plate, _ = quad(lambda r: 2 * np.pi * r * thickness(r), rb, R, points=[R - w] if w > 0 else None, limit=200)
     hub = np.pi * (rh**2 - rb**2) * L
     return plate + hub
+
+
+def placed_exactly(design):
+    """(centre, normal, m) of the left disk of :func:`construct_left_disk`, moved so that the lowest of its
+    outline circles' lowest points is at z = -h and its centre at x = 0, exactly: a circle's lowest point
+    is its centre plus r along the steepest way down in its plane (no sampling)."""
+    c, n, m, _ = construct_left_disk(design.disk_diameter, design.disk_angle, design.convergence_angle)
+    R, t, w = design.radius, design.disk_thickness, design.disk_bevel_width
+    circles = [(R, 0.0), (R, design.disk_edge_thickness), (R - w, t)] if w > 0 else [(R, 0.0), (R, t)]
+    down = np.array([0.0, 0.0, -1.0]) - n * (-n[2])
+    down /= np.linalg.norm(down)
+    low = min((c + a * n + r * down)[2] for r, a in circles)
+    shift = np.array([-c[0], 0.0, -design.depth - low])
+    return c + shift, n, m + shift
+
+
+def seed_baffle_oracle(design, outline=None) -> dict:
+    """The seed baffle's clearance to the left disk's inner-face plane by direct construction.
+
+    Each corner of the plate's face y = +t/2 is measured straight to the plane of the disk placed by
+    :func:`placed_exactly`, (c - P) . n; at the nearest one the perpendicular's foot and its distance r
+    from the centre say whether it falls on the face (bore radius <= r <= R). Returns value, corner,
+    foot, r, s (the plate point's distance from the hinge line, + on the disks' side) and valid.
+    """
+    c, n, m = placed_exactly(design)
+    b = np.radians(design.convergence_angle)
+    u = np.array([np.cos(b), 0.0, np.sin(b)])
+    half = design.seed_baffle_thickness / 2
+    if outline is None:
+        from opener_cad.layout import opener_layout  # the outline's corners are the layout's to give
+
+        outline = opener_layout(design).seed_baffle_outline
+    best = None
+    for x, z in outline:
+        p = np.array([x, half, z])
+        d = float((c - p) @ n)  # distance from the inner-face plane, positive in the gap
+        if best is None or d < best["value"]:
+            foot = p + d * n
+            r = float(np.linalg.norm(foot - c))
+            q = np.array([x, 0.0, z]) - m
+            off = q - (q @ u) * u  # perpendicular from the hinge line
+            side = np.sign(off @ ((c - m) - ((c - m) @ u) * u))
+            best = dict(value=d, corner=p, foot=foot, r=r, s=float(side * np.linalg.norm(off)),
+                        valid=design.bore_diameter / 2 <= r <= design.radius)
+    return best
+
