@@ -1,4 +1,4 @@
-"""The seed-baffle closed form (opener_cad/rules/closed_form.py) against a direct construction.
+"""The seed-baffle closed form (opener_cad/rules/closed_form.py, opener_cad/closed_forms.py) against a direct construction.
 
 The oracle measures each corner of the plate's face y = +t/2 straight to the left disk's inner-face
 plane of tests/oracles.py's placed disk, (c - P) . n, drops the perpendicular there and checks where
@@ -18,7 +18,9 @@ from scipy.optimize import brentq
 
 from opener_cad.design import Design
 from opener_cad.layout import opener_layout
-from opener_cad.rules.closed_form import seed_baffle_closed_form, signed_hinge_distance
+from opener_cad.closed_forms import hinge_distance
+from opener_cad.frame import frame_arrays
+from opener_cad.rules.closed_form import seed_baffle_closed_form
 
 
 PLACE = 1e-9  # mm: round-off of two constructions of the same point
@@ -63,20 +65,21 @@ def test_the_closed_form_does_not_depend_on_where_the_outline_starts():
             assert np.allclose(cf.corner, expected["corner"], atol=1e-9)
 
 
-def test_signed_hinge_distance_of_points_on_both_sides():
+def test_hinge_distance_of_points_on_both_sides():
     d = Design()
-    f = opener_layout(d).frame
+    f = frame_arrays(d)
     c, n, m = placed_exactly(d)
     b = np.radians(d.convergence_angle)
     u, w = np.array([np.cos(b), np.sin(b)]), np.array([-np.sin(b), np.cos(b)])  # in the plane y = 0 (x, z)
     pts = [m[[0, 2]] + a * u + s * w for a in (-50.0, 0.0, 80.0) for s in (-30.0, 0.0, 12.5)]
-    got = signed_hinge_distance(f, pts)
+    pts = np.array(pts)
+    got = np.asarray(hinge_distance(f, pts[:, 0], pts[:, 1]))
     assert got.shape == (9,)
     expected = [s for a in (-50.0, 0.0, 80.0) for s in (-30.0, 0.0, 12.5)]
     assert np.allclose(got, expected, atol=PLACE)
     # positive towards the disks: the centre is R from the hinge, turned phi/2 out of the plane y = 0
     expected_centre = d.radius * np.cos(np.radians(d.disk_angle) / 2)
-    assert float(signed_hinge_distance(f, [c[[0, 2]]])[0]) == pytest.approx(expected_centre, abs=PLACE)
+    assert float(hinge_distance(f, c[0], c[2])) == pytest.approx(expected_centre, abs=PLACE)
 
 
 def _outlet_for_radius(design, target, lo, hi):
