@@ -241,7 +241,8 @@ def _resolve_others(da, f, outline, res: SeedBaffleClearance) -> SeedBaffleClear
             hi = np.sum((c[g] + np.asarray(a_i)[..., None] * n[g]) * d, axis=1) + r_i * perp
             hK = hi if hK is None else np.maximum(hK, hi)
         upper[g] = up
-        lower[g] = np.where(gap_side[g], up, np.minimum(np.maximum(hB - hK, 0.0), up))
+        # where the projections overlap (hB < hK) the prism may reach into the plate: no lower bound
+        lower[g] = np.where(gap_side[g], up, np.where(hB >= hK, np.minimum(hB - hK, up), -np.inf))
     method = np.where(gap_side, np.int8(RIM), np.where(hit, np.int8(INTERFERENCE), np.int8(UNKNOWN)))
     lo, up = lower, upper
     val = np.where(gap_side, upper, np.nan)
