@@ -69,7 +69,7 @@ def assert_printed(value: float, printed: str, what: str) -> None:
     assert abs(value - float(printed)) <= half_unit(printed), f"{what}: {value} does not round to {printed}"
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture  # per test, so that each test calls the fit (mutation testing selects by calls)
 def fits():
     res = read_results(table3_path())
     return {f.response: f for f in fit_results(res)}, res
