@@ -57,11 +57,11 @@ def profile_heights(depth: float, step: float, bottom_offset: float = 0.0) -> np
     deflection inside the exact surface, so a slice at exactly z = -h would miss
     the disks' lowest points.
     """
-    n = int(np.floor(depth / step + 1e-9))
+    # n steps up from -h, the last one shorter where the steps do not divide h; every height but the
+    # last lies at least a round-off (1e-9 step) below the surface, and the last is put on it
+    n = int(np.ceil(depth / step - 1e-9))
     z = -depth + step * np.arange(n + 1)
-    if z[-1] < -1e-9:
-        z = np.append(z, 0.0)
-    z[-1] = 0.0 if abs(z[-1]) < 1e-9 else z[-1]
+    z[-1] = 0.0
     z[0] = min(z[0] + bottom_offset, (z[0] + z[1]) / 2 if len(z) > 1 else z[0])
     return z
 

@@ -51,6 +51,18 @@ def test_profile_heights_end_exactly_at_the_surface_despite_round_off():
     assert z[0] == -4.2 and z[1] == pytest.approx(-3.5, abs=1e-12)
 
 
+def test_profile_heights_without_an_offset_start_at_the_bottom():
+    assert profile_heights(3.0, 1.0) == pytest.approx([-3.0, -2.0, -1.0, 0.0], abs=1e-12)
+
+
+@pytest.mark.parametrize("depth", [40.0 - 5e-9, 40.0 + 5e-9])
+def test_steps_that_reach_the_surface_to_round_off_end_on_it_once(depth):
+    # with 10 mm steps a depth 5e-9 mm off 40 mm is four steps: heights -h, about -30, -20, -10 and 0
+    z = profile_heights(depth, 10.0)
+    assert len(z) == 5 and z[-1] == 0.0 and z[0] == -depth
+    assert z[1:-1] == pytest.approx([-30.0, -20.0, -10.0], abs=1e-8)
+
+
 def test_a_depth_below_round_off_is_one_height_at_the_surface():
     assert list(profile_heights(1e-10, 1.0, 0.05)) == [0.0]
 
@@ -61,6 +73,21 @@ def test_slice_widths_of_boxes_side_by_side():
     z = np.array([-45.0, -30.0, -20.5, -10.0, 0.0])
     w = slice_widths(meshes, z)
     assert w == pytest.approx([0.0, 4.0, 4.0, 15.0, 15.0], abs=1e-9)
+
+
+def test_a_part_above_the_heights_does_not_end_the_slicing():
+    # the same boxes with the one above the heights first: the others are still sliced
+    meshes = {"above": box(-100.0, 100.0, 20.0, 30.0), "left": box(2.0, 6.0, -40.0, 10.0),
+              "right": box(-9.0, -1.0, -20.0, 10.0)}
+    w = slice_widths(meshes, np.array([-45.0, -30.0, -20.5, -10.0, 0.0]))
+    assert w == pytest.approx([0.0, 4.0, 4.0, 15.0, 15.0], abs=1e-9)
+
+
+def test_a_part_resting_on_the_surface_is_in_the_surface_slice():
+    # a plate whose bottom face lies in z = 0, beside a bar that goes down to -20: at the surface the
+    # slice spans both (y from -3 to 4); below it only the bar (y from -1 to 1)
+    meshes = {"plate": box(-3.0, 4.0, 0.0, 10.0), "bar": box(-1.0, 1.0, -20.0, 5.0)}
+    assert slice_widths(meshes, np.array([-10.0, 0.0])) == pytest.approx([2.0, 7.0], abs=1e-9)
 
 
 def test_slice_widths_of_a_turned_bar():
@@ -110,6 +137,11 @@ def test_the_bottom_width_of_short_profiles():
     two = furrow_figures(Design(depth=0.4), plate, tol)
     assert two.profile_mm[:, 0] == pytest.approx([-0.35, 0.0])
     assert two.bottom_width_mm == pytest.approx(3.0) and two.area_mm2 == pytest.approx(3.0 * 0.35)
+    # two heights: the bottom width is the upper one's (one step above the bottom is past the surface)
+    step = {"plate": box(-1.0, 2.0, -1.0, 1.0), "foot": box(-6.0, -1.0, -1.0, -0.2)}
+    two = furrow_figures(Design(depth=0.4), step, tol)
+    assert two.profile_mm[:, 1] == pytest.approx([8.0, 3.0])
+    assert two.bottom_width_mm == pytest.approx(3.0) and two.surface_width_mm == pytest.approx(3.0)
     one = furrow_figures(Design(depth=1e-10), plate, tol)  # the bottom is the surface: one height
     assert one.profile_mm[:, 0] == pytest.approx([0.0]) and one.area_mm2 == 0.0
     assert one.bottom_width_mm == pytest.approx(3.0) and one.surface_width_mm == pytest.approx(3.0)

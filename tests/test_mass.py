@@ -80,3 +80,17 @@ def test_moment_about_an_edge_and_about_a_cylinder_axis():
     across = np.cross(direction, [0.0, 0.0, 1.0])
     assert dp.moment_about_axis_kg_m2(dp.centre_of_mass_mm, across) == pytest.approx(
         md * (3 * r**2 + h**2) / 12, rel=1e-9)
+
+
+def test_a_single_precision_axis_is_normalised_in_double_precision():
+    # the box's body diagonal from its corner, given as float32 (as a mesh library hands it over): the
+    # axis is the float32 numbers themselves, normalised without a further loss, so the moment matches
+    # the hand formula n^T I_corner n (I_corner of the test above) to the OCCT integration's 1e-10
+    mp = mass_properties(box(), RHO)
+    m = RHO * A * B * C
+    axis = np.array([A, B, C], dtype=np.float32) * np.float32(7.3)
+    n = axis.astype(float) / np.linalg.norm(axis.astype(float))
+    corner_tensor = m * np.array([[(B**2 + C**2) / 3, -A * B / 4, -A * C / 4],
+                                  [-A * B / 4, (A**2 + C**2) / 3, -B * C / 4],
+                                  [-A * C / 4, -B * C / 4, (A**2 + B**2) / 3]])
+    assert mp.moment_about_axis_kg_m2(CORNER, axis) == pytest.approx(n @ corner_tensor @ n, rel=1e-10)
