@@ -142,3 +142,51 @@ def test_a_soil_baffle_lifted_to_the_flange_is_refused_with_the_limit():
         assert _limit(str(info.value)) == pytest.approx(limit, abs=0.05)
     with pytest.raises(ParameterError, match=r"\(cli\)"):
         opener_layout(d.replace(soil_baffle_lift=limit + 1, sources={"soil_baffle_lift": "cli"}))
+
+
+def test_the_refusals_word_for_word():
+    # what a person reads: the parameter, its value as given and the highest value this design allows
+    d = Design(disk_diameter=150.0, depth=20)
+    e = expected_layout(d)
+    high = e["flange_bottom"] - MIN_WALL_MM + d.depth
+    with pytest.raises(ParameterError) as info:
+        opener_layout(d.replace(seed_baffle_outlet_height=300.0))
+    assert re.fullmatch(r"seed_baffle_outlet_height = 300 mm: the outlet must lie below the flange: under "
+                        r"(-?[0-9.]+) mm for this design", str(info.value))
+    assert _limit(str(info.value)) == pytest.approx(high, abs=0.05)
+    d = Design(disk_diameter=150.0, convergence_angle=85.0, depth=20)
+    e = expected_layout(d)
+    with pytest.raises(ParameterError) as info:
+        opener_layout(d.replace(soil_baffle_lift=190.0))
+    assert re.fullmatch(r"soil_baffle_lift = 190 mm: the soil baffle's lower edge must lie below the flange: "
+                        r"under (-?[0-9.]+) mm for this design", str(info.value))
+    assert _limit(str(info.value)) == pytest.approx(e["flange_bottom"] - MIN_WALL_MM - e["m"][2], abs=0.05)
+
+
+def _exactly(target, start, make, get):
+    """A parameter value v near ``start`` with get(make(v)) == target to the last bit (a few ulps' search)."""
+    v = start
+    for _ in range(8):
+        got = get(make(v))
+        if got == target:
+            return v
+        v = np.nextafter(v, np.inf if got < target else -np.inf)
+    raise AssertionError("no value hits the limit exactly")
+
+
+def test_an_outlet_or_a_soil_baffle_exactly_at_the_limit_is_refused():
+    # "at least MIN_WALL_MM below the flange": exactly MIN_WALL_MM below is still refused
+    d = Design(disk_diameter=150.0, depth=20)
+    limit = opener_layout(d).flange_bottom_z - MIN_WALL_MM
+    h = _exactly(limit, limit + d.depth, lambda v: d.replace(seed_baffle_outlet_height=v),
+                 lambda x: -x.depth + x.seed_baffle_outlet_height)
+    with pytest.raises(ParameterError):
+        opener_layout(d.replace(seed_baffle_outlet_height=h))
+    opener_layout(d.replace(seed_baffle_outlet_height=h - 1e-9))  # a nanometre lower fits
+    d = Design(disk_diameter=150.0, convergence_angle=85.0, depth=20)
+    lay = opener_layout(d)
+    limit, m_z = lay.flange_bottom_z - MIN_WALL_MM, float(lay.frame.m[2])
+    lift = _exactly(limit, limit - m_z, lambda v: d.replace(soil_baffle_lift=v), lambda x: m_z + x.soil_baffle_lift)
+    with pytest.raises(ParameterError):
+        opener_layout(d.replace(soil_baffle_lift=lift))
+    opener_layout(d.replace(soil_baffle_lift=lift - 1e-9))
