@@ -1,0 +1,128 @@
+"""Goals and the desirability (opener_cad/doe/desirability.py) at their limits, refusals word for word.
+
+Derringer and Suich's one-sided ramps by hand (d = ((high - y) / (high - low))^w for 'min', the
+mirror for 'max'), the margin in ramp widths, the geometric mean weighted by importance written out
+(D = (prod d_i^r_i)^(1 / sum r_i)), and every refusal as the line a person reads: the goal, the value
+given and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from opener_cad.doe.desirability import Goal, desirability_at, optimize, parse_goal
+from opener_cad.doe.errors import DoeError
+from opener_cad.doe.results import read_results, table3_path
+from opener_cad.doe.rsm import fit_results
+
+
+def fits():
+    return fit_results(read_results(table3_path()))
+
+
+def refusal(call) -> str:
+    with pytest.raises(DoeError) as info:
+        call()
+    return str(info.value)
+
+
+def test_goal_refusals_word_for_word():
+    assert refusal(lambda: Goal("Y1", "least", 1.0, 2.0)) == "goal Y1=least: allowed are min, max"
+    assert refusal(lambda: Goal("Y1", "min", 2.0, 2.0)) == \
+        "goal Y1: the ramp's low limit 2 must be below its high limit 2"
+    assert refusal(lambda: Goal("Y1", "max", 3.5, 2.25)) == \
+        "goal Y1: the ramp's low limit 3.5 must be below its high limit 2.25"
+    assert refusal(lambda: Goal("Y1", "min", 1.0, 2.0, weight=0.09)) == "goal Y1: weight 0.09 outside [0.1, 10]"
+    assert refusal(lambda: Goal("Y1", "min", 1.0, 2.0, weight=10.5)) == "goal Y1: weight 10.5 outside [0.1, 10]"
+    assert refusal(lambda: Goal("Y1", "min", 1.0, 2.0, importance=0)) == "goal Y1: importance 0 not in 1..5"
+    assert refusal(lambda: Goal("Y1", "min", 1.0, 2.0, importance=6)) == "goal Y1: importance 6 not in 1..5"
+
+
+def test_goals_on_the_limits_of_weight_and_importance_are_accepted():
+    for weight in (0.1, 10.0):
+        for importance in (1, 5):
+            g = Goal("Y1", "max", 1.0, 2.0, weight=weight, importance=importance)
+            assert g.desirability([1.5]).tolist() == pytest.approx([0.5**weight], rel=1e-12)
+
+
+def test_parse_goal_refusals_word_for_word():
+    f = fits()
+    assert refusal(lambda: parse_goal("Y1", f)) == "--goal 'Y1': expected RESPONSE=min or RESPONSE=max"
+    assert refusal(lambda: parse_goal("Y1=most", f)) == "--goal 'Y1=most': the goal must be min or max"
+    assert refusal(lambda: parse_goal("Y9=min", f)) == (
+        "response 'Y9': not a response column of the results (they are Y1_resistance_N, Y2_stability_pct)")
+    # spaces and capitals are read; the ramp runs over the observed range of the response
+    g = parse_goal(" Y2_stability_pct = MAX ", f)
+    y = read_results(table3_path()).response("Y2_stability_pct")
+    assert (g.response, g.kind, g.low, g.high) == ("Y2_stability_pct", "max", float(y.min()), float(y.max()))
+
+
+def test_ramps_and_margins_by_hand():
+    lo, hi = 10.0, 20.0
+    y = np.array([5.0, 10.0, 12.5, 20.0, 30.0])
+    mn, mx = Goal("y", "min", lo, hi), Goal("y", "max", lo, hi, weight=0.5)
+    assert mn.desirability(y).tolist() == [1.0, 1.0, 0.75, 0.0, 0.0]
+    assert mx.desirability(y) == pytest.approx([0.0, 0.0, 0.25**0.5, 1.0, 1.0], abs=1e-15)
+    # margin: how far beyond the full limit (low for min, high for max), in ramp widths
+    assert mn.margin(y) == pytest.approx((lo - y) / (hi - lo), abs=1e-15)
+    assert mx.margin(y) == pytest.approx((y - hi) / (hi - lo), abs=1e-15)
+    assert (mn.full_limit, mx.full_limit) == (lo, hi)
+    # lists of ints are read as numbers
+    assert mn.desirability([15]).tolist() == [0.5]
+
+
+def test_the_geometric_mean_weighted_by_importance():
+    f = fits()
+    res = read_results(table3_path())
+    # goals whose ramps put both responses strictly inside at the centre of the box
+    y1, y2 = f[0].predict(np.zeros((1, 3)))[0], f[1].predict(np.zeros((1, 3)))[0]
+    g1 = Goal(f[0].response, "min", y1 - 30.0, y1 + 10.0, importance=1)  # d1 = 10 / 40
+    g2 = Goal(f[1].response, "max", y2 - 1.0, y2 + 3.0, weight=2.0, importance=4)  # d2 = (1 / 4)^2
+    centre = [fac.actual(0.0) for fac in res.factors]
+    s = desirability_at(f, [g1, g2], centre)
+    d1, d2 = 10.0 / 40.0, (1.0 / 4.0) ** 2
+    assert s.desirabilities == pytest.approx({f[0].response: d1, f[1].response: d2}, rel=1e-9)
+    assert s.desirability == pytest.approx((d1**1 * d2**4) ** (1 / 5), rel=1e-9)
+    assert s.actual == pytest.approx(tuple(centre), abs=1e-12) and s.coded == pytest.approx((0, 0, 0), abs=1e-12)
+    # one response at d = 0 makes D = 0, whatever the other
+    g0 = Goal(f[1].response, "max", y2 + 1.0, y2 + 3.0)
+    assert desirability_at(f, [g1, g0], centre).desirability == 0.0
+
+
+def test_optimize_refusals_word_for_word():
+    f = fits()
+    g = [parse_goal("Y1=min", f)]
+    assert refusal(lambda: optimize(f, [])) == "no goals: give at least one --goal RESPONSE=min|max"
+    assert refusal(lambda: optimize(f, g + g)) == "each response may have one goal only"
+    assert refusal(lambda: optimize(f, g, starts=0)) == "starting points = 0: at least 1"
+    # a fit of Y2 over D and phi alone (the 17 runs projected) does not share Y1's factors
+    from opener_cad.doe.rsm import fit_quadratic
+
+    res = read_results(table3_path())
+    y2 = res.response("Y2_stability_pct")
+    plane = fit_quadratic(res.factors[:2], res.coded[:, :2], y2, "Y2_stability_pct")
+    assert refusal(lambda: optimize([f[0], plane], g + [Goal(plane.response, "max", 80.0, 95.0)])) == \
+        "the fits do not share their factors"
+    two = fit_results(read_results(table3_path()))  # the same factors: accepted
+    opt = optimize(two, g, starts=1, seed=3)
+    assert opt.starts == 1 and opt.seed == 3 and len(opt.solutions) == 1
+
+
+def test_optimize_keeps_distinct_solutions_best_first():
+    f = fits()
+    goal = Goal(f[1].response, "max", float(f[1].observed_min), 99.0)  # out of reach: D < 1 everywhere
+    opt = optimize([f[1]], [goal], starts=12, seed=1, keep=4)
+    ds = [s.desirability for s in opt.solutions]
+    assert ds == sorted(ds, reverse=True) and len(ds) <= 4 and opt.region is None
+    assert opt.best is opt.solutions[0]
+    for i, a in enumerate(opt.solutions):
+        # each solution's D is the ramp of its own prediction (weight 1)
+        y = f[1].predict(np.array([a.coded]))[0]
+        assert a.desirability == pytest.approx((y - goal.low) / (goal.high - goal.low), rel=1e-12)
+        for b in opt.solutions[i + 1:]:
+            assert max(abs(p - q) for p, q in zip(a.coded, b.coded)) > 1e-3
+    assert math.isclose(opt.solutions[0].predictions[f[1].response],
+                        float(f[1].predict(np.array([opt.solutions[0].coded]))[0]), rel_tol=1e-12)
