@@ -41,6 +41,9 @@ def test_closed_forms_compute_in_double_precision_for_single_precision_input():
     assert float(plan_angle(phi, beta)) == pytest.approx(math.degrees(math.atan2(n[0], n[1])), rel=1e-13)
     assert float(lean_angle(phi, beta)) == pytest.approx(math.degrees(math.asin(-n[2])), rel=1e-13)
     assert np.allclose(left_normal(phi, beta), n, rtol=0, atol=1e-14)
+    # R (sqrt(1 - cos^2 b sin^2 t) - cos b cos t), in double precision from the same float32 numbers
+    expected_m = 172 * (math.sqrt(1 - (math.cos(b) * math.sin(t)) ** 2) - math.cos(b) * math.cos(t))
+    assert float(m_height_above_inner_rim_bottom(D, phi, beta)) == pytest.approx(expected_m, rel=1e-13)
 
 
 @pytest.mark.parametrize("D, phi, beta", CASES)
@@ -222,3 +225,22 @@ def test_hinge_distance_of_points_built_off_the_hinge():
                 assert float(f.gap_at(p)) == pytest.approx(2 * s * math.sin(math.radians(7.5)), abs=1e-9)
     grid = f.m + np.array([[[0, 0, 0], [3.0, 0, 0]]] * 3)
     assert f.hinge_distance(grid).shape == (3, 2)
+
+
+@pytest.mark.parametrize("design", DESIGNS, ids=_ids)
+def test_disk_profile_revolves_into_the_disk_volume(design):
+    # Pappus: the half-section's first moment about the axis, 2 pi x area x centroid radius, by the
+    # shoelace formula over the polygon, against tests/oracles.py's integral of the revolved section
+    from oracles import disk_volume
+
+    from opener_cad.frame import disk_profile
+
+    pts = np.array(disk_profile(design), dtype=float)
+    r, a = pts[:, 0], pts[:, 1]
+    r1, a1 = np.roll(r, -1), np.roll(a, -1)
+    cross = r * a1 - r1 * a
+    volume = 2 * math.pi * abs(float(np.sum((r + r1) * cross)) / 6)
+    assert volume == pytest.approx(disk_volume(design), rel=1e-12)
+    # it starts at the bore on the inner face, runs out to the rim along it and closes along the bore
+    assert tuple(pts[0]) == (design.bore_diameter / 2, 0.0) and tuple(pts[1]) == (design.radius, 0.0)
+    assert pts[-1, 0] == design.bore_diameter / 2
