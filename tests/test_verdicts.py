@@ -52,7 +52,7 @@ def test_on_the_limits_is_a_pass():
     assert evaluate(rule(), measures(gap(1.6))).status == "pass"
     assert evaluate(rule(min=None, max=3.0), measures(gap(3.0))).status == "pass"
     both = evaluate(rule(min=1.0, max=3.0), measures(gap(3.0)))
-    assert (both.status, both.limit) == ("pass", "1 mm .. 3 mm")
+    assert (both.status, both.limit, both.min, both.max) == ("pass", "1 mm .. 3 mm", 1.0, 3.0)
 
 
 def test_below_the_minimum_fails():
