@@ -37,7 +37,7 @@ $(MUTATE_STAMP): $(STAMP)
 	touch $(MUTATE_STAMP)
 
 mutate: $(MUTATE_STAMP)
-	nice -n 5 $(BIN)/python benchmarks/mutation.py $(if $(MODULE),--module $(MODULE))
+	nice -n 19 $(BIN)/python benchmarks/mutation.py $(if $(MODULE),--module $(MODULE))
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_build.py

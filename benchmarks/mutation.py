@@ -16,7 +16,7 @@ and rendered into ``benchmarks/mutation-report.md``.
 
     python benchmarks/mutation.py                                  # every module
     python benchmarks/mutation.py --module opener_cad/frame.py     # one module (repeatable)
-    python benchmarks/mutation.py --module frame --keep --survivors  # re-run last survivors only
+    python benchmarks/mutation.py --module frame --keep            # mutmut tests only what changed since
 
 mutmut does not mutate decorated functions (``@property``) nor module-level constants; the report
 lists them per module so that what lies outside the score is in view.
@@ -219,6 +219,7 @@ def summarise(module: dict, verdicts: list[dict], equivalents: list[dict]) -> di
             survivors.append(v)
     total = len(verdicts)
     scored = total - len(equivalent)
+    not_checked = sum(v["status"] == "not checked" for v in verdicts)
     stale = [dict(e) for i, e in enumerate(mine) if i not in used]
     return {
         "module": module["path"], "tests": module["tests"], "functions": module.get("functions", []),
@@ -226,6 +227,7 @@ def summarise(module: dict, verdicts: list[dict], equivalents: list[dict]) -> di
         "by_status": {s: sum(v["status"] == s for v in verdicts) for s in sorted({v["status"] for v in verdicts})},
         "score": round(100.0 * detected / scored, 2) if scored else 100.0,
         "equivalent_share": round(100.0 * len(equivalent) / total, 2) if total else 0.0,
+        "not_checked": not_checked,
         "survivors": survivors, "equivalents": equivalent, "stale_equivalents": stale,
         "unmutated": unmutated(module["path"]),
     }
@@ -319,12 +321,21 @@ def render(results: dict) -> str:
                 parts.append("constants " + ", ".join(f"`{c}`" for c in u["constants"]))
             out.append(f"- `{r['module']}`: " + "; ".join(parts))
     out += ["", "## Times of the runs that wrote this report", "",
-            "Wall time on the 2-core machine (shared with other work while it ran, so wall times are an "
-            "upper bound) and the CPU time of mutmut and its workers.", "",
-            "| module | tests listed | wall | CPU |", "|---|---:|---:|---:|"]
+            "Wall time on the 2-core machine, one mutant at a time under `nice -n 19` (shared with other "
+            "work while it ran, so wall times are an upper bound), and the CPU time of mutmut and its "
+            "workers: of the last full run of the module, and of the update (`--keep`) that brought it to "
+            "the final tests where there was one.", "",
+            "| module | tests listed | mutants | full run: wall | CPU | update: wall | CPU |",
+            "|---|---:|---:|---:|---:|---:|---:|"]
+
+    def minutes(r, key):
+        return f"{r[key] / 60:.1f} min" if key in r else ""
+
     for r in rows:
-        out.append(f"| `{r['module']}` | {len(r['tests'])} | {r['wall_s'] / 60:.1f} min | {r['cpu_s'] / 60:.1f} min |")
-    out.append(f"| all | | {sum(r['wall_s'] for r in rows) / 60:.1f} min | {sum(r['cpu_s'] for r in rows) / 60:.1f} min |")
+        out.append(f"| `{r['module']}` | {len(r['tests'])} | {r['mutants']} | {minutes(r, 'wall_s')} | "
+                   f"{minutes(r, 'cpu_s')} | {minutes(r, 'update_wall_s')} | {minutes(r, 'update_cpu_s')} |")
+    out.append(f"| all | | {total['mutants']} | {sum(r['wall_s'] for r in rows) / 60:.1f} min | "
+               f"{sum(r['cpu_s'] for r in rows) / 60:.1f} min | | |")
     return "\n".join(out) + "\n"
 
 
@@ -332,11 +343,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--module", action="append", default=[],
                     help="a module of benchmarks/mutation.toml (path, or name like 'frame'); repeatable")
-    ap.add_argument("--max-children", type=int, default=2, help="mutants tested at once (default 2)")
+    ap.add_argument("--max-children", type=int, default=1,
+                    help="mutants tested at once (default 1: the machine has 2 cores and other work comes first)")
     ap.add_argument("--keep", action="store_true",
-                    help="reuse the work folder and mutmut's records of the last run (development)")
-    ap.add_argument("--survivors", action="store_true",
-                    help="with --keep: test again only the last run's survivors")
+                    help="reuse the work folder and mutmut's records of the last run: mutmut then tests again "
+                         "only the mutants of functions whose code or tests changed (development)")
     args = ap.parse_args(argv)
     from importlib.metadata import version
 
@@ -347,22 +358,19 @@ def main(argv=None) -> int:
     for module in modules:
         print(f"{module['path']}: mutmut on {len(module['tests'])} test selections "
               f"(log: {(WORK / slug(module['path']) / 'mutmut.log').relative_to(ROOT)})", flush=True)
-        names = []
-        if args.survivors:
-            if not args.keep:
-                raise SystemExit("--survivors needs --keep")
-            names = [s["name"] for s in results.get(module["path"], {}).get("survivors", [])]
-            names += [s["name"] for s in results.get(module["path"], {}).get("equivalents", [])]
-            if not names:
-                print("    no survivors to test again")
-                continue
+        kept = args.keep and (WORK / slug(module["path"]) / "mutants").is_dir()
         work = write_workdir(module, args.keep)
-        wall, cpu = run_mutmut(module, work, args.max_children, names)
+        wall, cpu = run_mutmut(module, work, args.max_children, [])
         r = summarise(module, read_verdicts(module, work), equivalents)
         previous = results.get(module["path"], {})
-        if names:  # a partial re-run: the run's time adds to the full run it completes
-            wall, cpu = wall + previous.get("wall_s", 0.0), cpu + previous.get("cpu_s", 0.0)
-        r.update(wall_s=round(wall, 1), cpu_s=round(cpu, 1), mutmut=version("mutmut"))
+        if kept and "wall_s" in previous:  # an update of the last full run: its times stay the full run's
+            r.update(wall_s=previous["wall_s"], cpu_s=previous["cpu_s"],
+                     update_wall_s=round(wall, 1), update_cpu_s=round(cpu, 1))
+        else:
+            r.update(wall_s=round(wall, 1), cpu_s=round(cpu, 1))
+        r.update(mutmut=version("mutmut"))
+        if r["not_checked"]:
+            print(f"    {r['not_checked']} mutants were not tested (an interrupted run?): run again without --keep")
         results[module["path"]] = r
         print_module(r)
         print(f"    {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
