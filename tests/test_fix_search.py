@@ -240,3 +240,51 @@ def test_rounding_to_the_safe_side():
     assert fixes._ceil(12.340000000001) == pytest.approx(12.34)
     assert fixes._floor(-0.005) == pytest.approx(-0.01) and fixes._ceil(-0.005) == pytest.approx(0.0)
     assert np.isclose(fixes.STEP, 0.01)
+
+
+def test_the_bracket_fixes_step_on_when_the_first_value_does_not_verify():
+    c = 1.6
+    rule = Rule("bracket.disk_clearance", "t", "clearance.bracket.disk", "error", min=c)
+
+    def axle_below(d, sides=None):  # a check that wants the axle 0.03 mm thinner than the play allows
+        return d.axle_diameter <= 30.0 - 2 * c - 0.03 + 1e-9, 0.0
+
+    design = Design(axle_diameter=29.0)
+    assert design.bore_diameter == 30.0
+    (axle,) = fixes._bracket_fixes(rule, design, c, axle_below)
+    # the bore play gives 26.80; 26.79 and 26.77 (steps of 0.01 then 0.02 down) are tried next
+    assert axle.parameter == "axle_diameter" and axle.value == pytest.approx(26.77)
+
+    def plate_binds(d, sides=("left", "right")):  # both sides checked: 0.05 mm less than one side alone
+        return d.bracket_thickness <= (21.5 if sides == ("left",) else 21.45), 1.7
+
+    found = by_parameter(fixes._bracket_fixes(rule, Design(bracket_thickness=30), c, plate_binds))
+    thick = found["bracket_thickness"]
+    # the bisection on the left side finds 21.49 or 21.50; stepping down by 0.01, 0.02, 0.04 verifies
+    assert thick.value in (pytest.approx(21.42), pytest.approx(21.43))
+    assert thick.text == (f"largest bracket thickness that fits: bracket_thickness = {thick.value:.2f} mm "
+                          "(now 30 mm; at most this, others unchanged)")
+    assert thick.verified_value == 1.7
+
+
+def test_exact_clearance_reads_the_plate_or_the_hub_and_the_reach_past_the_inner_face():
+    # against the seed-baffle closed form (tests/oracles.py): where the foot falls on the inner face
+    # the clearance to the plate is the corner form; every point of the hub lies at least the plate's
+    # thickness t further out; a baffle too thick for its angle reaches past the inner face by minus
+    # the corner form (its deepest corner lies over the face)
+    d = Design()
+    e = seed_baffle_oracle(d)
+    assert e["valid"]
+    assert fixes.exact_clearance(d, "seed_baffle", "plate") == pytest.approx(e["value"], abs=1e-6)
+    assert fixes.exact_clearance(d, "seed_baffle", "hub") >= e["value"] + d.disk_thickness - 1e-6
+    thick = Design(seed_baffle_thickness=60)
+    e = seed_baffle_oracle(thick)
+    assert e["valid"] and e["value"] < -10
+    for sides in (("left",), ("right",), ("left", "right")):
+        assert fixes.exact_clearance(thick, "seed_baffle", "plate", sides=sides) == pytest.approx(e["value"], abs=1e-6)
+
+
+def test_a_fix_record_for_the_report():
+    f = fixes.Fix("bracket.disk_clearance", "axle_diameter", 26.77, "mm", 29.0, "largest axle ...", 1.615)
+    assert f.to_dict() == {"parameter": "axle_diameter", "value": 26.77, "unit": "mm", "current": 29.0,
+                           "text": "largest axle ...", "verified_value": 1.615}
