@@ -135,3 +135,57 @@ def test_a_response_varying_by_hundredths_is_fitted(tmp_path):
     assert 0 < float(((y - y.mean()) ** 2).sum()) < 1e-2
     fit = fit_results(res, [Y2])[0]
     assert math.isclose(fit.anova_row("Cor Total").ss, float(((y - y.mean()) ** 2).sum()), rel_tol=1e-9)
+
+
+def test_coefficient_table_against_least_squares_and_its_definitions():
+    res = read_results(table3_path())
+    y = res.response(Y2)
+    fit = fit_results(res, [Y2])[0]
+    X = model_matrix(quadratic_terms(K), res.coded)
+    n = len(y)
+    b = np.linalg.lstsq(X, y, rcond=None)[0]
+    fitted = X @ b
+    mse = float(((y - fitted) ** 2).sum()) / (n - P)
+    se = np.sqrt(mse * np.diag(np.linalg.inv(X.T @ X)))
+    t975 = 2.364624251592785  # Student's t, 97.5 % point, 7 degrees of freedom (tables give 2.3646)
+    for j, term in enumerate(fit.terms):
+        c = fit.coefficient(term.name())
+        assert c.term == term.name() and c.estimate == pytest.approx(b[j], rel=1e-10, abs=1e-12)
+        assert c.ci_low == pytest.approx(b[j] - t975 * se[j], rel=1e-9)
+        assert c.ci_high == pytest.approx(b[j] + t975 * se[j], rel=1e-9)
+        if j == 0:
+            assert c.vif is None
+        else:  # VIF_j = 1 / (1 - R_j^2), R_j^2 of column j regressed on the others
+            others = np.delete(X, j, axis=1)
+            fit_j = others @ np.linalg.lstsq(others, X[:, j], rcond=None)[0]
+            r2 = 1 - ((X[:, j] - fit_j) ** 2).sum() / ((X[:, j] - X[:, j].mean()) ** 2).sum()
+            assert c.vif == pytest.approx(1 / (1 - r2), rel=1e-9)
+    assert fit.fitted == pytest.approx(fitted, rel=1e-12)
+    assert fit.residuals == pytest.approx(y - fitted, abs=1e-9)
+    assert (fit.observed_min, fit.observed_max, fit.n_runs) == (float(y.min()), float(y.max()), n)
+    # predictions at float32 coded points are the polynomial's in double precision
+    pts = np.array([[0.3, -0.7, 0.9], [-0.45, 0.15, 0.55]], dtype=np.float32)  # products need 48 bits
+    exact = model_matrix(quadratic_terms(K), pts.astype(float)) @ b
+    assert fit.predict(pts) == pytest.approx(exact, rel=1e-13)
+
+
+def test_an_exact_fit_has_no_error_and_infinite_f(tmp_path):
+    # y = 90 + 2 x_A + 0.1 x_B in coded factors: the model fits exactly; the B term's SS (0.1^2 times
+    # its 8 runs at +-1 = 0.08) is below 1 and still has F = inf against a zero residual
+    res = read_results(table3_path())
+    lines = [TABLE3[0]]
+    for line, x in zip(TABLE3[1:], res.coded):
+        cells = line.split(",")
+        cells[5] = f"{90 + 2 * x[0] + 0.1 * x[1]:.4f}"
+        lines.append(",".join(cells))
+    exact = read_results(write(tmp_path, lines))
+    fit = fit_results(exact, [Y2])[0]
+    assert fit.anova_row("Residual").ss == 0.0 and list(fit.residuals) == [0.0] * 17
+    for source, ss in (("Model", 2**2 * 8 + 0.1**2 * 8), ("D", 2**2 * 8), ("φ", 0.1**2 * 8)):
+        row = fit.anova_row(source)
+        assert row.ss == pytest.approx(ss, rel=1e-9) and row.f == math.inf and row.p == 0.0
+    assert fit.stats.adeq_precision == math.inf and fit.stats.std_dev == 0.0 and fit.stats.r2 == 1.0
+    # without a path the messages name "results"
+    const = np.full(17, 5.0)
+    with pytest.raises(ResultsFileError, match=r"^results: column 'Y2_stability_pct': the response is the same"):
+        fit_quadratic(exact.factors, exact.coded, const, Y2)
