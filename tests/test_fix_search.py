@@ -288,3 +288,66 @@ def test_a_fix_record_for_the_report():
     f = fixes.Fix("bracket.disk_clearance", "axle_diameter", 26.77, "mm", 29.0, "largest axle ...", 1.615)
     assert f.to_dict() == {"parameter": "axle_diameter", "value": 26.77, "unit": "mm", "current": 29.0,
                            "text": "largest axle ...", "verified_value": 1.615}
+
+
+def stepped(first, direction, accepts):
+    """The value the documented search reaches: first, then steps of 0.01, 0.02, 0.04 in ``direction``."""
+    v, step = first, 0.01
+    for _ in range(4):
+        if accepts(v):
+            return round(v, 2)
+        v, step = round(v + direction * step, 2), step * 2
+    return None
+
+
+def test_the_seed_baffle_fixes_step_on_where_the_root_does_not_verify():
+    # verified against a check 0.02 mm stricter than the rule: the rounded roots fail it, and the search
+    # steps (0.01, 0.02, 0.04) each parameter the way that widens the gap
+    design = Design(disk_angle=9)
+    strict = LIMIT + 0.02
+    found = by_parameter(fixes._seed_baffle_fixes(seed_rule(), design, LIMIT, construction_ok(strict)))
+
+    def fits(key):
+        return lambda v: seed_baffle_oracle(design.replace(**{key: v}))["value"] >= strict
+
+    t0 = down(root(design, "seed_baffle_thickness", 1.0, 16.0))
+    h0 = up(root(design, "seed_baffle_outlet_height", 20.0, 200.0))
+    p0 = up(root(design, "disk_angle", 9.0, 20.0))
+    assert not fits("seed_baffle_thickness")(t0) and not fits("disk_angle")(p0)
+    assert found["seed_baffle_thickness"].value == pytest.approx(stepped(t0, -1, fits("seed_baffle_thickness")))
+    # the outlet's four steps (0.07 mm up in all) do not win 0.02 mm of clearance: no outlet fix
+    assert stepped(h0, +1, fits("seed_baffle_outlet_height")) is None
+    assert "seed_baffle_outlet_height" not in found
+    phi = found["disk_angle"]
+    assert phi.value == pytest.approx(stepped(p0, +1, fits("disk_angle")))
+    assert phi.text == (f"smallest disk angle at which the current baffle fits: disk_angle = {phi.value:.2f} deg "
+                        "(now 9 deg; at least this, others unchanged)")
+
+
+def test_a_design_that_fits_already_keeps_its_disk_angle():
+    # clearance 0.5 mm above the limit at the current angle: the smallest angle is the current one
+    base = Design()
+    phi = root(base, "disk_angle", 2.0, base.disk_angle + 5, limit=LIMIT + 0.5)
+    d = base.replace(disk_angle=phi)
+    assert fixes._smallest_phi(d, LIMIT) == phi
+
+
+def test_fixes_for_the_bracket_and_the_soil_baffle_step_their_parameter(monkeypatch):
+    # the exact clearance replaced by figures known by construction, a little short of what the rule's
+    # own figure promises: the bore play for the axle, the cut-out's clearance for the soil baffle
+    def clearance(d, part, piece, contact, sides):
+        if part == "bracket":
+            return (d.bore_diameter - d.axle_diameter) / 2 - 0.012
+        return d.soil_baffle_clearance - 0.27
+
+    monkeypatch.setattr(fixes, "exact_clearance", clearance)
+    bracket = Rule("bracket.disk_clearance", "b", "clearance.bracket.disk_left", "error", min=1.6)
+    found = fixes.fixes_for(bracket, Design(axle_diameter=29.0), measures(), None)
+    # the play gives 26.80 mm (half of 3.2 mm is 1.6); 26.79 and 26.77 follow, 26.77 with 1.615 - 0.012;
+    # the axle binds at every bracket thickness, so the bisection finds none
+    assert [(f.parameter, f.value) for f in found] == [("axle_diameter", 26.77)]
+    soil = Rule("soil_baffle.rim_clearance", "s", "clearance.soil_baffle.rim", "error", min=3.0)
+    found = fixes.fixes_for(soil, Design(soil_baffle_clearance=1.0), measures(**{"clearance.soil_baffle.rim": 0.75}),
+                            None)
+    # 3.25 mm measures 2.98, 3.26 gives 2.99, 3.28 gives 3.01: the first at or above the limit
+    assert [(f.parameter, f.value) for f in found] == [("soil_baffle_clearance", 3.28)]
