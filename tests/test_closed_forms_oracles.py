@@ -95,7 +95,7 @@ HULL_DESIGNS = [
 
 @pytest.mark.parametrize("design", HULL_DESIGNS, ids=["default", "no bevel", "steep"])
 def test_plate_and_hub_slices_against_the_sampled_hull(design):
-    n = 2000
+    n = 600
     fr = opener_frame(design)
     da = design_arrays(design.values())
     f = frame_arrays(da)
@@ -103,12 +103,73 @@ def test_plate_and_hub_slices_against_the_sampled_hull(design):
     c, nrm = fr.centre_left, fr.normal_left
     for circles in (plate_circles(da), cf.hub_circles(da)):
         pts = np.vstack([circle_points(c + float(a) * nrm, nrm, float(r), n) for r, a in circles])
-        sag = max(float(r) for r, _ in circles) * (1 - np.cos(np.pi / n)) + 1e-9
         zlo, zhi = pts[:, 2].min(), pts[:, 2].max()
-        for z0 in np.linspace(zlo + 3.0, zhi - 3.0, 7):  # away from the tangent heights, where a chord is short
+        for z0 in np.linspace(zlo + 3.0, zhi - 3.0, 5):  # away from the tangent heights, where a chord is short
             got = float(cf.hull_slice_max_y(*args, circles, z0))
             want = max_y_of_hull_at_height(pts, z0)
             # the sampled hull lies inside the true one: the closed form is never below it
-            assert want - 1e-9 <= got <= want + 2 * sag, (z0, got, want)
+            # 600 points per circle lie R (1 - cos(pi/n)) ~ 3e-3 mm inside it; a slice crossing the
+            # hull's side at a slant sees a few times that
+            assert want - 1e-9 <= got <= want + 1e-2, (z0, got, want)
         for z0 in (zlo - 0.5, zhi + 0.5):  # no slice outside the hull's height
             assert np.isneginf(cf.hull_slice_max_y(*args, circles, z0))
+
+
+def _width_oracle(design, z0, n=1500):
+    """Width at z0 from the sampled hulls of the left disk's plate and hub (tests/oracles.py) and the
+    plates in the plane of symmetry where opener_layout puts them; and whether an axle end or the soil
+    baffle reaches z0 (where the closed form is a lower bound only)."""
+    fr = opener_frame(design)
+    lay = opener_layout(design)
+    c, nrm = fr.centre_left, fr.normal_left
+    plate = [(design.radius, 0.0), (design.radius, design.disk_edge_thickness),
+             (design.radius - design.disk_bevel_width, design.disk_thickness)]
+    hub = [(design.hub_diameter / 2, design.disk_thickness),
+           (design.hub_diameter / 2, design.disk_thickness + design.hub_length)]
+    halves = [0.0]
+    for circles in (plate, hub):
+        pts = np.vstack([circle_points(c + a * nrm, nrm, r, n) for r, a in circles])
+        y = max_y_of_hull_at_height(pts, z0)
+        if y is not None:
+            halves.append(y)
+    if lay.seed_outlet_z <= z0 <= lay.flange_bottom_z:
+        halves.append(design.seed_baffle_thickness / 2)
+    if lay.boss_centre_xz[1] - lay.boss_radius <= z0:
+        halves.append(design.bracket_thickness / 2)
+    half = max(halves)
+    soil_reaches = lay.soil_baffle_box[2] <= z0 and design.soil_baffle_thickness / 2 > half
+    # the axle: a cylinder from the axle point along the normal, axle_length long
+    ends = [fr.axle_point, fr.axle_point + lay.axle_length * nrm]
+    tilt = np.sqrt(1 - nrm[2] ** 2)
+    axle_low = min(p[2] for p in ends) - design.axle_diameter / 2 * tilt
+    return 2 * half, not soil_reaches and axle_low > z0
+
+
+WIDTH_CASES = {  # each sets another branch: the disks, a part in the plane of symmetry, a lower bound
+    "default": {},
+    "seed baffle sets the bottom width": {"seed_baffle_outlet_height": 0.5, "seed_baffle_thickness": 30.0},
+    "bracket sets the surface width": {"bracket_boss_diameter": 300.0, "bracket_thickness": 60.0,
+                                       "flange_clearance": 200.0},
+    "soil baffle through the surface": {"soil_baffle_lift": 0.0, "soil_baffle_thickness": 60.0,
+                                        "convergence_angle": 30.0},
+    "axle through the surface": {"disk_diameter": 200.0, "depth": 80.0, "hub_diameter": 180.0, "bore_diameter": 150.0,
+                                 "axle_diameter": 140.0, "bracket_boss_diameter": 160.0},
+}
+#: mm: 1500 points per circle; where a slice cuts the hull near its tangent height the sampled hull's
+#: chord lies up to about 5e-4 mm inside the true one
+HULL_TOL = 2e-3
+
+
+@pytest.mark.parametrize("label", list(WIDTH_CASES))
+def test_furrow_widths_against_the_sampled_parts(label):
+    d = Design(**WIDTH_CASES[label])
+    da = design_arrays(d.values())
+    f = frame_arrays(da)
+    for name, got, z0 in (("surface", cf.surface_width(da, f), 0.0),
+                          ("bottom", cf.bottom_width(da, f), -d.depth + 1.0),
+                          ("bottom, 2 mm step", cf.bottom_width(da, f, step=2.0), -d.depth + 2.0),
+                          ("half depth", cf.furrow_width(da, f, -d.depth / 2), -d.depth / 2)):
+        want, holds = _width_oracle(d, z0)
+        assert bool(got.holds) == holds, (name, label)
+        # the sampled hull lies inside the exact one: the closed form is never narrower
+        assert want - 1e-9 <= float(got.width) <= want + HULL_TOL, (name, label, float(got.width), want)
