@@ -117,9 +117,26 @@ def mutant_glob(path: str, function: str) -> str:
     return f"{dotted(path)}.{mangled}__mutmut_*"
 
 
-def in_scope(function: str, module: dict) -> bool:
+def in_scope(function: str, module: dict, key: str | None = None) -> bool:
     wanted = module.get("functions")
-    return not wanted or any(fnmatch.fnmatchcase(function, w) for w in wanted)
+    if wanted and not any(fnmatch.fnmatchcase(function, w) for w in wanted):
+        return False
+    return key is None or sampled(key, module)
+
+
+def sampled(key: str, module: dict) -> bool:
+    """With ``sample = "05"`` a module's mutants are those numbered ...0 and ...5 within each function
+    (1 in 5, spread over every function and every kind of mutation); without it, all of them."""
+    digits = module.get("sample")
+    return not digits or key.rsplit("__mutmut_", 1)[1][-1] in digits
+
+
+def sample_globs(module: dict) -> list[str]:
+    """mutmut name patterns of the mutants :func:`sampled` keeps (every function of the module, or those
+    of ``functions``)."""
+    bases = ([mutant_glob(module["path"], f).removesuffix("*") for f in module["functions"]]
+             if module.get("functions") else [f"{dotted(module['path'])}.*__mutmut_"])
+    return [b + "*" + d for b in bases for d in module["sample"]]
 
 
 # ----------------------------------------------------------------------------
@@ -150,6 +167,8 @@ def run_mutmut(module: dict, work: Path, max_children: int, names: list[str]) ->
     argv = [str(Path(sys.executable).parent / "mutmut"), "run", "--max-children", str(max_children)]
     if names:
         argv += names
+    elif module.get("sample"):
+        argv += sample_globs(module)
     elif module.get("functions"):
         argv += [mutant_glob(module["path"], f) for f in module["functions"]]
     env = dict(os.environ, PYTHONHASHSEED="0")  # the same order of a mutant's tests on every run
@@ -183,7 +202,7 @@ def read_verdicts(module: dict, work: Path) -> list[dict]:
         out = []
         for key, code in data.exit_code_by_key.items():
             function = function_of(key, module["path"])
-            if not in_scope(function, module):
+            if not in_scope(function, module, key):
                 continue
             span = data.source_span_by_key.get(key)
             item = {"name": key, "function": function, "line": span.start_line if span else None,
@@ -223,6 +242,7 @@ def summarise(module: dict, verdicts: list[dict], equivalents: list[dict]) -> di
     stale = [dict(e) for i, e in enumerate(mine) if i not in used]
     return {
         "module": module["path"], "tests": module["tests"], "functions": module.get("functions", []),
+        "sample": module.get("sample", ""),
         "mutants": total, "detected": detected, "survived": len(survivors), "equivalent": len(equivalent),
         "by_status": {s: sum(v["status"] == s for v in verdicts) for s in sorted({v["status"] for v in verdicts})},
         "score": round(100.0 * detected / scored, 2) if scored else 100.0,
@@ -285,7 +305,9 @@ def render(results: dict) -> str:
            f"target {TARGET:g} % per module, equivalents at most {MAX_EQUIVALENT_SHARE:g} % of a module's mutants.", "",
            "| module | mutants | killed | survived | equivalent | score |", "|---|---:|---:|---:|---:|---:|"]
     for r in rows:
-        out.append(f"| `{r['module']}`{' (' + ', '.join(r['functions']) + ')' if r['functions'] else ''} | "
+        scope = (" (" + ", ".join(r["functions"]) + ")" if r["functions"] else "") + (
+            f" (sample: mutants numbered ...{' and ...'.join(r['sample'])} in each function)" if r.get("sample") else "")
+        out.append(f"| `{r['module']}`{scope} | "
                    f"{r['mutants']} | {r['detected']} | {r['survived']} | {r['equivalent']} | {r['score']:.1f} % |")
     out.append(f"| all | {total['mutants']} | {total['detected']} | {total['survived']} | {total['equivalent']} | "
                f"{100.0 * total['detected'] / scored if scored else 100.0:.1f} % |")
