@@ -126,3 +126,35 @@ def test_optimize_keeps_distinct_solutions_best_first():
             assert max(abs(p - q) for p, q in zip(a.coded, b.coded)) > 1e-3
     assert math.isclose(opt.solutions[0].predictions[f[1].response],
                         float(f[1].predict(np.array([opt.solutions[0].coded]))[0]), rel_tol=1e-12)
+
+
+def test_the_region_of_desirability_one_against_a_grid():
+    # the paper's goals (Y1 down to its observed minimum, Y2 up to its observed maximum) are met together
+    # on a small region; its bounds against a 121^3 grid of the fitted models: every grid point that meets
+    # both lies inside them, and the grid's extremes come within a grid step of each bound
+    f = fits()
+    res = read_results(table3_path())
+    goals = [parse_goal("Y1=min", f), parse_goal("Y2=max", f)]
+    opt = optimize(f, goals, starts=8, seed=0, design_points=res.coded)
+    r = opt.region
+    assert r is not None and opt.solutions[0].desirability >= 1 - 1e-12
+    g = np.linspace(-1, 1, 121)
+    C = np.array(np.meshgrid(g, g, g, indexing="ij")).reshape(3, -1).T
+    inside = C[(f[0].predict(C) <= goals[0].low) & (f[1].predict(C) >= goals[1].high)]
+    step = 2 / 120
+    for j, fac in enumerate(opt.factors):
+        lo, hi = r.bounds[fac.key]
+        assert fac.actual(inside[:, j].min()) >= lo - 1e-6 and fac.actual(inside[:, j].max()) <= hi + 1e-6
+        assert fac.actual(inside[:, j].min()) - lo <= step * fac.half_range + 1e-9
+        assert hi - fac.actual(inside[:, j].max()) <= step * fac.half_range + 1e-9
+    assert r.fraction == pytest.approx(len(inside) / len(C), abs=0.005) and r.samples == 2**16
+    best = opt.best
+    assert best is r.representative and best.desirability == 1.0 and r.contains(best.actual, opt.factors)
+    # the representative point is the deepest: its smallest margin is at least every grid point's
+    margins = np.minimum((goals[0].low - f[0].predict(C)) / (goals[0].high - goals[0].low),
+                         (f[1].predict(C) - goals[1].high) / (goals[1].high - goals[1].low))
+    y = best.predictions
+    deepest = min((goals[0].low - y[f[0].response]) / (goals[0].high - goals[0].low),
+                  (y[f[1].response] - goals[1].high) / (goals[1].high - goals[1].low))
+    assert deepest >= margins.max() - 1e-9
+    assert not r.contains([fac.actual(1.5) for fac in opt.factors], opt.factors)

@@ -18,7 +18,7 @@ runner = CliRunner()
 PAPER_OPTIMUM = (344.0, 12.9, 58.4)
 
 
-@pytest.fixture  # per test, so that each test calls the fit and the search (mutation testing selects by calls)
+@pytest.fixture(scope="module")  # one 100-start optimisation; test_doe_goals.py calls optimize in its tests
 def study():
     res = read_results(table3_path())
     fits = fit_results(res)
