@@ -1,4 +1,5 @@
-"""The seed-baffle closed form (opener_cad/rules/closed_form.py, opener_cad/closed_forms.py) against a direct construction.
+"""The seed-baffle closed form (opener_cad/rules/closed_form.py, opener_cad/closed_forms.py) against a direct
+construction.
 
 The oracle measures each corner of the plate's face y = +t/2 straight to the left disk's inner-face
 plane of tests/oracles.py's placed disk, (c - P) . n, drops the perpendicular there and checks where
@@ -59,7 +60,8 @@ def test_the_closed_form_does_not_depend_on_where_the_outline_starts():
         lay = opener_layout(DESIGNS[label])
         expected = oracle(DESIGNS[label])
         for k in range(1, 4):
-            rolled = dataclasses.replace(lay, seed_baffle_outline=lay.seed_baffle_outline[k:] + lay.seed_baffle_outline[:k])
+            outline = lay.seed_baffle_outline
+            rolled = dataclasses.replace(lay, seed_baffle_outline=outline[k:] + outline[:k])
             cf = seed_baffle_closed_form(rolled)
             assert cf.value == pytest.approx(expected["value"], abs=PLACE)
             assert np.allclose(cf.corner, expected["corner"], atol=1e-9)

@@ -128,25 +128,32 @@ def test_optimize_keeps_distinct_solutions_best_first():
                         float(f[1].predict(np.array([opt.solutions[0].coded]))[0]), rel_tol=1e-12)
 
 
+def assert_region_bounds_against_a_grid(opt, fits, goals, n=121):
+    """The region's bounds against an n^3 grid of the fitted models: every grid point where both goals
+    are met lies inside them, and the grid's extremes come within a grid step of each bound. Returns
+    the grid and the points inside."""
+    g = np.linspace(-1, 1, n)
+    C = np.array(np.meshgrid(g, g, g, indexing="ij")).reshape(3, -1).T
+    inside = C[(fits[0].predict(C) <= goals[0].low) & (fits[1].predict(C) >= goals[1].high)]
+    step = 2 / (n - 1)
+    for j, fac in enumerate(opt.factors):
+        lo, hi = opt.region.bounds[fac.key]
+        assert fac.actual(inside[:, j].min()) >= lo - 1e-6 and fac.actual(inside[:, j].max()) <= hi + 1e-6
+        assert fac.actual(inside[:, j].min()) - lo <= step * fac.half_range + 1e-9
+        assert hi - fac.actual(inside[:, j].max()) <= step * fac.half_range + 1e-9
+    return C, inside
+
+
 def test_the_region_of_desirability_one_against_a_grid():
     # the paper's goals (Y1 down to its observed minimum, Y2 up to its observed maximum) are met together
-    # on a small region; its bounds against a 121^3 grid of the fitted models: every grid point that meets
-    # both lies inside them, and the grid's extremes come within a grid step of each bound
+    # on a small region
     f = fits()
     res = read_results(table3_path())
     goals = [parse_goal("Y1=min", f), parse_goal("Y2=max", f)]
     opt = optimize(f, goals, starts=8, seed=0, design_points=res.coded)
     r = opt.region
     assert r is not None and opt.solutions[0].desirability >= 1 - 1e-12
-    g = np.linspace(-1, 1, 121)
-    C = np.array(np.meshgrid(g, g, g, indexing="ij")).reshape(3, -1).T
-    inside = C[(f[0].predict(C) <= goals[0].low) & (f[1].predict(C) >= goals[1].high)]
-    step = 2 / 120
-    for j, fac in enumerate(opt.factors):
-        lo, hi = r.bounds[fac.key]
-        assert fac.actual(inside[:, j].min()) >= lo - 1e-6 and fac.actual(inside[:, j].max()) <= hi + 1e-6
-        assert fac.actual(inside[:, j].min()) - lo <= step * fac.half_range + 1e-9
-        assert hi - fac.actual(inside[:, j].max()) <= step * fac.half_range + 1e-9
+    C, inside = assert_region_bounds_against_a_grid(opt, f, goals)
     assert r.fraction == pytest.approx(len(inside) / len(C), abs=0.005) and r.samples == 2**16
     best = opt.best
     assert best is r.representative and best.desirability == 1.0 and r.contains(best.actual, opt.factors)

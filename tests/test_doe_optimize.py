@@ -56,18 +56,11 @@ def test_region_of_desirability_one_contains_the_paper_optimum(study):
     r = opt.region
     assert r.contains(PAPER_OPTIMUM, opt.factors)
     assert 0 < r.fraction < 0.1
-    # the bounds, checked independently on a dense grid: every grid point with both predictions
-    # beyond the limits lies inside them, and the grid's extremes come within a grid step of them
-    g = np.linspace(-1, 1, 121)
-    C = np.array(np.meshgrid(g, g, g, indexing="ij")).reshape(3, -1).T
-    y1, y2 = fits[0].predict(C), fits[1].predict(C)
-    inside = C[(y1 <= 373.485) & (y2 >= 93.56)]
-    step = 2 / 120
-    for j, f in enumerate(opt.factors):
-        lo, hi = r.bounds[f.key]
-        assert f.actual(inside[:, j].min()) >= lo - 1e-6 and f.actual(inside[:, j].max()) <= hi + 1e-6
-        assert f.actual(inside[:, j].min()) - lo <= step * f.half_range + 1e-9
-        assert hi - f.actual(inside[:, j].max()) <= step * f.half_range + 1e-9
+    # the bounds, checked independently on a dense grid (Y1 <= 373.485 N and Y2 >= 93.56 %)
+    from test_doe_goals import assert_region_bounds_against_a_grid
+
+    assert (goals[0].low, goals[1].high) == (373.485, 93.56)
+    C, inside = assert_region_bounds_against_a_grid(opt, fits, goals)
     assert r.fraction == pytest.approx(len(inside) / len(C), abs=0.003)
     # the chosen point lies in the region and has D = 1
     best = opt.best

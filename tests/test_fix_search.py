@@ -228,7 +228,8 @@ def test_fixes_for_dispatches_by_the_measure(monkeypatch):
     assert fixes.fixes_for(Rule("f", "f", "furrow.surface_width", "info", min=10.0), design, measures(), None) == []
     # the soil baffle: its clearance parameter raised by what the measure lacks
     soil = Rule("soil_baffle.rim_clearance", "s", "clearance.soil_baffle.rim", "error", min=3.0)
-    found = fixes.fixes_for(soil, Design(soil_baffle_clearance=1.0), measures(**{"clearance.soil_baffle.rim": 0.75}), None)
+    found = fixes.fixes_for(soil, Design(soil_baffle_clearance=1.0), measures(**{"clearance.soil_baffle.rim": 0.75}),
+                            None)
     assert [(f.parameter, f.value) for f in found] == [("soil_baffle_clearance", 3.25)]
     assert found[0].text.startswith("smallest soil_baffle_clearance that fits: soil_baffle_clearance = 3.25 mm")
 

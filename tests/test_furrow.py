@@ -116,13 +116,15 @@ def test_furrow_figures_of_a_bar_and_a_plate():
     area = sum((width(a) + width(b)) / 2 * (b - a) for a, b in zip(z[:-1], z[1:]))
     assert fr.area_mm2 == pytest.approx(area, rel=1e-12)
     b = math.radians(d.convergence_angle)
-    assert fr.eq20_width_mm == pytest.approx(d.disk_diameter * (1 - math.cos(b)) * math.sin(math.radians(d.disk_angle) / 2),
+    half = math.radians(d.disk_angle) / 2
+    assert fr.eq20_width_mm == pytest.approx(d.disk_diameter * (1 - math.cos(b)) * math.sin(half),
                                              rel=1e-12)
     assert fr.step_mm == 1.0
     assert fr.ratio == pytest.approx(8.0 / fr.eq20_width_mm)
     report = fr.to_report()
     assert report == {
-        "eq20_width_mm": fr.eq20_width_mm, "surface_width_mm": pytest.approx(8.0), "bottom_width_mm": fr.bottom_width_mm,
+        "eq20_width_mm": fr.eq20_width_mm, "surface_width_mm": pytest.approx(8.0),
+        "bottom_width_mm": fr.bottom_width_mm,
         "surface_to_eq20_ratio": fr.ratio, "area_mm2": fr.area_mm2, "profile_step_mm": 1.0,
         "profile_mm": [[float(a), float(c)] for a, c in zip(z, w)]}
     assert all(type(v) is float for pair in report["profile_mm"] for v in pair)

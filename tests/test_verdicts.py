@@ -83,7 +83,8 @@ def test_above_the_maximum_fails_with_the_measures_note():
     m = Measure("interference.volume", 30.0, note="bracket / disk_left 30 mm^3")
     r = Rule("interference.none", "No part overlaps another", "interference.volume", "error", max=0.0)
     v = evaluate(r, measures(m))
-    assert (v.status, v.message) == ("fail", "30 mm^3: above the maximum (limit <= 0 mm^3); bracket / disk_left 30 mm^3")
+    assert (v.status, v.message) == ("fail",
+                                     "30 mm^3: above the maximum (limit <= 0 mm^3); bracket / disk_left 30 mm^3")
     assert (v.unit, v.kind, v.limit) == ("mm^3", "volume", "<= 0 mm^3")
     below = evaluate(Rule("x", "x", GAP, "warning", min=5.0), measures(gap(2.0, "closer than usual")))
     assert below.message == "2 mm: below the minimum; closer than usual (limit >= 5 mm)"
