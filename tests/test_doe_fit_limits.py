@@ -189,3 +189,48 @@ def test_an_exact_fit_has_no_error_and_infinite_f(tmp_path):
     const = np.full(17, 5.0)
     with pytest.raises(ResultsFileError, match=r"^results: column 'Y2_stability_pct': the response is the same"):
         fit_quadratic(exact.factors, exact.coded, const, Y2)
+
+
+def test_a_single_precision_response_is_fitted_in_double_precision():
+    res = read_results(table3_path())
+    y32 = res.response(Y2).astype(np.float32)  # e.g. read by a library that keeps float32
+    y = y32.astype(float)
+    fit = fit_quadratic(res.factors, res.coded, y32, Y2)
+    X = model_matrix(quadratic_terms(K), res.coded)
+    b = np.linalg.lstsq(X, y, rcond=None)[0]
+    sst = float(((y - y.mean()) ** 2).sum())
+    sse = float(((y - X @ b) ** 2).sum())
+    assert fit.anova_row("Cor Total").ss == pytest.approx(sst, rel=1e-12)
+    assert fit.stats.r2 == pytest.approx(1 - sse / sst, rel=1e-12)
+    assert fit.stats.mean == pytest.approx(float(y.mean()), rel=1e-15)
+
+
+def test_fit_quadratic_names_its_file_in_its_own_refusals():
+    res = read_results(table3_path())
+    with pytest.raises(ResultsFileError, match=r"^few\.csv: too few runs to fit the model: 9 runs"):
+        fit_quadratic(res.factors, res.coded[:9], res.response(Y2)[:9], Y2, "few.csv")
+
+
+def test_replicates_are_the_same_settings_not_merely_near_ones(tmp_path):
+    # run 1 moved from (D, phi, beta) = (400, 10, 65) to (376, 17, 65): coded (0.4, 0.4, 0), near the
+    # centre but not on it; pure error still comes from the five centre runs alone
+    lines = list(TABLE3)
+    cells = lines[1].split(",")
+    assert cells[:4] == ["1", "400", "10", "65"]
+    lines[1] = ",".join(["1", "376", "17", "65"] + cells[4:])
+    res = read_results(write(tmp_path, lines))
+    y = res.response(Y2)
+    centre = np.all(res.coded == 0, axis=1)
+    assert centre.sum() == 5
+    fit = fit_results(res, [Y2])[0]
+    pe = fit.anova_row("Pure Error")
+    assert pe.df == 4 and pe.ss == pytest.approx(float(((y[centre] - y[centre].mean()) ** 2).sum()), rel=1e-12)
+
+
+def test_a_response_with_zero_mean_has_no_coefficient_of_variation(tmp_path):
+    # y = 2 x_A + 0.5 x_B: dyadic values summing to exactly 0 over the Box-Behnken runs
+    res = read_results(table3_path())
+    lines = [TABLE3[0]] + [",".join(line.split(",")[:5] + [f"{2 * x[0] + 0.5 * x[1]:.1f}"])
+                           for line, x in zip(TABLE3[1:], res.coded)]
+    fit = fit_results(read_results(write(tmp_path, lines)), [Y2])[0]
+    assert fit.stats.mean == 0.0 and math.isnan(fit.stats.cv_percent)
