@@ -48,7 +48,20 @@ def bottom_width_closed_form(step):
     return float(w.width)
 
 
-def test_check_design_uses_its_deck_and_tolerances():
+def test_check_design_uses_its_deck_and_tolerances(monkeypatch):
+    import opener_cad.build
+
+    real, built = opener_cad.build.build_design, []
+
+    def build_once(design, tolerances):  # one build serves both checks below (check_design builds through it)
+        if not built:
+            built.append((design, tolerances, real(design, tolerances)))
+        assert built[0][:2] == (design, tolerances)
+        return built[0][2]
+
+    monkeypatch.setattr(opener_cad.build, "build_design", build_once)
+    bare = check_design(DESIGN, one_rule_deck(), STEP2, with_fixes=False)
+    assert [(v.rule_id, v.status, v.fixes) for v in bare.verdicts] == [(RULE, "fail", ())]
     result = check_design(DESIGN, one_rule_deck(), STEP2)
     assert [v.rule_id for v in result.verdicts] == [RULE] and result.deck_name == "one"
     assert_the_rim_fix(result.verdicts[0])
