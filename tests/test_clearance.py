@@ -130,3 +130,43 @@ def test_the_clearance_record_reads_its_sign_and_state():
     assert (touching.clearance, touching.state, touching.interferes) == (0.0, "contact", False)
     deep = PairClearance("a", "b", 0.0, (0, 0, 0), (0, 0, 0), overlap_volume=5.0, depth=1.5)
     assert (deep.clearance, deep.state, deep.interferes) == (-1.5, "interference", True)
+
+
+def test_a_face_turned_off_the_z_axis_with_a_narrow_bore():
+    # the plate of the test above turned so that its inner face is x = 0, body on +x, with a bore of
+    # 0.5 mm radius: a pin of 0.3 mm radius through the bore is not counted, a block 2 mm into the ring is
+    face = (np.zeros(3), np.array([1.0, 0.0, 0.0]), 50.0, 0.5)
+    pin = cq.Solid.makeCylinder(0.3, 30, cq.Vector(-10, 0, 0), cq.Vector(1, 0, 0))
+    assert depth_past_inner_face(pin, face)[0] == pytest.approx(0, abs=EXACT)
+    block = cq.Solid.makeBox(7, 10, 10, cq.Vector(-5, 20, -5))  # x in [-5, 2], 20..30 mm off the axis
+    depth, point = depth_past_inner_face(pin.fuse(block), face)
+    assert depth == pytest.approx(2, abs=EXACT) and point[0] == pytest.approx(2, abs=EXACT)
+
+
+def test_an_interfering_pair_keeps_its_names():
+    pc = measure_pair("seed_baffle", cube(0, 0, 0), "disk_left", cube(8, 8, 8))
+    assert pc.interferes and (pc.a, pc.b) == ("seed_baffle", "disk_left")
+    touching = measure_pair("bracket", cube(0, 0, 0), "hub_left", cube(10, 0, 0))
+    assert (touching.a, touching.b, touching.state) == ("bracket", "hub_left", "contact")
+
+
+def test_a_failed_occt_operation_is_an_error_that_says_which(monkeypatch):
+    import OCP.BRepAlgoAPI
+    import OCP.BRepExtrema
+
+    class NotDone:
+        def __init__(self, *args):
+            pass
+
+        def __getattr__(self, name):
+            return lambda *args: None
+
+        def IsDone(self):
+            return False
+
+    monkeypatch.setattr(OCP.BRepExtrema, "BRepExtrema_DistShapeShape", NotDone)
+    with pytest.raises(RuntimeError, match=r"^OCCT could not compute the distance$"):
+        distance(cube(0, 0, 0), cube(20, 0, 0))
+    monkeypatch.setattr(OCP.BRepAlgoAPI, "BRepAlgoAPI_Common", NotDone)
+    with pytest.raises(RuntimeError, match=r"^OCCT could not compute the common part$"):
+        common(cube(0, 0, 0), cube(5, 0, 0))

@@ -77,8 +77,7 @@ def common(a, b):
     if not op.IsDone():
         raise RuntimeError("OCCT could not compute the common part")
     shape = cq.Shape.cast(op.Shape())
-    volume = float(shape.Volume()) if shape.Solids() else 0.0
-    return shape, volume
+    return shape, float(shape.Volume())  # 0 for the empty compound of solids that only touch
 
 
 def _boundary(solid):
