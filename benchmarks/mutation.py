@@ -186,6 +186,73 @@ def run_mutmut(module: dict, work: Path, max_children: int, names: list[str]) ->
     return wall, cpu
 
 
+def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> tuple[dict, float, float]:
+    """Test each survivor of ``entry`` again against the module's tests as they are now.
+
+    mutmut's own update (``--keep``) retests every mutant of every function that a new or changed test
+    reaches; when tests were only added or strengthened since the last run of an unchanged module, a
+    killed mutant stays killed, so only the survivors need a new run. Each runs in mutmut's mutants
+    folder with ``MUTANT_UNDER_TEST`` naming it, as mutmut runs it; a failed test or a run past the time
+    limit detects it. A survivor now in the equivalents list is counted as equivalent instead. Returns
+    the entry with the verdicts updated, and the wall and CPU time."""
+    copied = work / "mutants" / module["path"]
+    if not copied.is_file():
+        raise SystemExit(f"--recheck {module['path']}: no mutants folder in {work}: run the module first")
+    changed = subprocess.run(["git", "log", "-1", "--format=%ct", "--", module["path"]], cwd=ROOT,
+                             capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", module["path"]], cwd=ROOT).returncode
+    if dirty or (changed and int(changed) > copied.stat().st_mtime):
+        raise SystemExit(f"--recheck {module['path']}: the module changed since its run: run it again")
+    # the tests and every other file as they are now (mutmut copied them when the run began)
+    shutil.copytree(ROOT / "tests", work / "mutants" / "tests", dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "rules", work / "mutants" / "rules", dirs_exist_ok=True)
+    for f in (ROOT / "opener_cad").rglob("*"):
+        rel = f.relative_to(ROOT)
+        if f.is_file() and str(rel) != module["path"] and "__pycache__" not in rel.parts:
+            (work / "mutants" / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(f, work / "mutants" / rel)
+    mine = [e for e in equivalents if e["module"] == module["path"]]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    survivors, equivalent, detected, used = [], [], 0, set()
+    argv = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *module["tests"]]
+    # the tests pass on the unmutated code in that folder, or a failure would mean nothing
+    baseline = subprocess.run(argv, cwd=work / "mutants", env=dict(os.environ, PYTHONHASHSEED="0"),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+    if baseline != 0:
+        raise SystemExit(f"--recheck {module['path']}: the tests fail without a mutant (exit {baseline})")
+    for s in entry["survivors"] + entry["equivalents"]:
+        match = next((i for i, e in enumerate(mine) if e["function"] == s["function"]
+                      and _norm(e["before"]) == _norm(s["before"]) and _norm(e["after"]) == _norm(s["after"])), None)
+        if match is not None:
+            used.add(match)
+            equivalent.append(dict(s, reason=mine[match]["reason"].strip()))
+            continue
+        env = dict(os.environ, PYTHONHASHSEED="0", MUTANT_UNDER_TEST=s["name"])
+        try:
+            code = subprocess.run(argv, cwd=work / "mutants", env=env, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL, timeout=900).returncode
+        except subprocess.TimeoutExpired:
+            code = -1
+        if code == 0:
+            survivors.append(s)
+        elif code in (1, -1):  # a test failed, or the mutant ran on past the limit
+            detected += 1
+        else:
+            raise SystemExit(f"--recheck {s['name']}: pytest exited {code} (not a test failure)")
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = dict(entry, tests=module["tests"], survivors=survivors, equivalents=equivalent,
+               stale_equivalents=[dict(e) for i, e in enumerate(mine) if i not in used],
+               survived=len(survivors), equivalent=len(equivalent), detected=entry["detected"] + detected,
+               rechecked=len(entry["survivors"]) + len(entry["equivalents"]), rechecked_detected=detected)
+    scored = out["mutants"] - out["equivalent"]
+    out["score"] = round(100.0 * out["detected"] / scored, 2) if scored else 100.0
+    out["equivalent_share"] = round(100.0 * out["equivalent"] / out["mutants"], 2) if out["mutants"] else 0.0
+    return out, wall, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+
+
 def read_verdicts(module: dict, work: Path) -> list[dict]:
     """Every mutant of the module in scope: name, function, line, status, and the diff of a survivor."""
     here = os.getcwd()
@@ -367,6 +434,9 @@ def main(argv=None) -> int:
                     help="a module of benchmarks/mutation.toml (path, or name like 'frame'); repeatable")
     ap.add_argument("--max-children", type=int, default=1,
                     help="mutants tested at once (default 1: the machine has 2 cores and other work comes first)")
+    ap.add_argument("--recheck", action="store_true",
+                    help="test the last run's survivors again against the module's tests as they are now "
+                         "(for tests added since the run of an unchanged module)")
     ap.add_argument("--keep", action="store_true",
                     help="reuse the work folder and mutmut's records of the last run: mutmut then tests again "
                          "only the mutants of functions whose code or tests changed (development)")
@@ -380,6 +450,19 @@ def main(argv=None) -> int:
     for module in modules:
         print(f"{module['path']}: mutmut on {len(module['tests'])} test selections "
               f"(log: {(WORK / slug(module['path']) / 'mutmut.log').relative_to(ROOT)})", flush=True)
+        if args.recheck:
+            entry = results.get(module["path"])
+            if not entry:
+                raise SystemExit(f"--recheck {module['path']}: no earlier run in {RESULTS.name}")
+            r, wall, cpu = recheck(module, entry, WORK / slug(module["path"]), equivalents)
+            r.update(update_wall_s=round(wall, 1), update_cpu_s=round(cpu, 1))
+            results[module["path"]] = r
+            print_module(r)
+            print(f"    survivors tested again: {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
+            RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n",
+                               encoding="utf-8")
+            REPORT.write_text(render(results), encoding="utf-8")
+            continue
         kept = args.keep and (WORK / slug(module["path"]) / "mutants").is_dir()
         work = write_workdir(module, args.keep)
         wall, cpu = run_mutmut(module, work, args.max_children, [])
