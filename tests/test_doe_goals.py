@@ -165,3 +165,27 @@ def test_the_region_of_desirability_one_against_a_grid():
                   (y[f[1].response] - goals[1].high) / (goals[1].high - goals[1].low))
     assert deepest >= margins.max() - 1e-9
     assert not r.contains([fac.actual(1.5) for fac in opt.factors], opt.factors)
+
+
+def test_the_optimum_of_one_goal_is_the_models_maximum_by_hand():
+    # Y2's fitted model is convex in beta (its beta^2 coefficient is positive), so its maximum over the
+    # box lies on a face beta = +-1; there it is concave in (D, phi) and its maximum is where the
+    # gradient vanishes: 2 b_AA x1 + b_AB x2 = -(b_A + b_AC x3), b_AB x1 + 2 b_BB x2 = -(b_B + b_BC x3).
+    # A goal beyond reach (99 %) makes the optimum that maximum.
+    y2 = fits()[1]
+    b = dict(zip((t.name() for t in y2.terms), y2.coefficients))
+    assert b["C²"] > 0 and b["A²"] < 0 and 4 * b["A²"] * b["B²"] > b["AB"] ** 2
+    best = None
+    for x3 in (-1.0, 1.0):
+        M = np.array([[2 * b["A²"], b["AB"]], [b["AB"], 2 * b["B²"]]])
+        x12 = np.linalg.solve(M, -np.array([b["A"] + b["AC"] * x3, b["B"] + b["BC"] * x3]))
+        x = np.array([x12[0], x12[1], x3])
+        assert np.all(np.abs(x) <= 1)
+        value = float(y2.predict(x[None, :])[0])
+        best = (x, value) if best is None or value > best[1] else best
+    goal = Goal(y2.response, "max", float(y2.observed_min), 99.0)
+    opt = optimize([y2], [goal], starts=20, seed=0)
+    s = opt.solutions[0]
+    assert s.coded == pytest.approx(tuple(best[0]), abs=1e-6)
+    assert s.predictions[y2.response] == pytest.approx(best[1], abs=1e-9)
+    assert s.desirability == pytest.approx((best[1] - goal.low) / (goal.high - goal.low), rel=1e-9)
