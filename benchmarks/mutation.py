@@ -212,6 +212,9 @@ def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> t
         if f.is_file() and str(rel) != module["path"] and "__pycache__" not in rel.parts:
             (work / "mutants" / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(f, work / "mutants" / rel)
+    # the verdicts of the last run, read again (so the module's sample and the equivalents list as they
+    # are now apply), then each survivor tested again
+    entry = dict(entry, **summarise(module, read_verdicts(module, work), equivalents))
     mine = [e for e in equivalents if e["module"] == module["path"]]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
