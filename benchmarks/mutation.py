@@ -156,8 +156,11 @@ def write_workdir(module: dict, keep: bool) -> Path:
     lines += [f"    {t}" for t in module["tests"]]
     # no cache folder in the copies; forkserver: every mutant's worker is forked from a process that has
     # imported the tests but run none, so no OCCT thread pool or build cache is shared between mutants
+    # a mutant that makes a search run on is stopped after 5 times its tests' CPU time (mutmut's
+    # default of 15 costs minutes per such mutant on two shared cores); the limit is CPU time, so a
+    # busy machine does not stop a mutant early
     lines += ["pytest_add_cli_args =", "    -p", "    no:cacheprovider", "process_isolation = forkserver",
-              "use_git_change_detection = false", ""]
+              "use_git_change_detection = false", "timeout_multiplier = 5", ""]
     (work / "setup.cfg").write_text("\n".join(lines), encoding="utf-8")
     return work
 
