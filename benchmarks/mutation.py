@@ -362,11 +362,55 @@ def print_module(r: dict) -> None:
         print(f"    equivalents are {r['equivalent_share']:.1f} % of the mutants (at most {MAX_EQUIVALENT_SHARE:g} %)")
 
 
+def reapply_equivalents(entry: dict, equivalents: list[dict]) -> dict:
+    """The entry with the equivalents list as it is now: a survivor it names counts as equivalent,
+    an equivalent it no longer names as a survivor (the mutants themselves are not run again)."""
+    mine = [e for e in equivalents if e["module"] == entry["module"]]
+    survivors, equivalent, used = [], [], set()
+    for v in entry["survivors"] + entry["equivalents"]:
+        match = next((i for i, e in enumerate(mine) if e["function"] == v["function"]
+                      and _norm(e["before"]) == _norm(v.get("before", "")) and _norm(e["after"]) == _norm(v.get("after", ""))
+                      and v["status"] == "survived"), None)
+        if match is None:
+            survivors.append({k: x for k, x in v.items() if k != "reason"})
+        else:
+            used.add(match)
+            equivalent.append(dict(v, reason=mine[match]["reason"].strip()))
+    out = dict(entry, survivors=sorted(survivors, key=lambda m: (m["line"] or 0, m["name"])),
+               equivalents=sorted(equivalent, key=lambda m: (m["line"] or 0, m["name"])),
+               survived=len(survivors), equivalent=len(equivalent),
+               stale_equivalents=[dict(e) for i, e in enumerate(mine) if i not in used])
+    scored = out["mutants"] - out["equivalent"]
+    out["score"] = round(100.0 * out["detected"] / scored, 2) if scored else 100.0
+    out["equivalent_share"] = round(100.0 * out["equivalent"] / out["mutants"], 2) if out["mutants"] else 0.0
+    return out
+
+
+def state_of(module: dict) -> str:
+    """Whether the module's entry was measured against its code and tests as they are now: "current",
+    "tests changed since" (the tests mutmut copied into the work folder differ from the tests now) or
+    "code changed since"; "not measured" without a work folder."""
+    work = WORK / slug(module["path"]) / "mutants"
+    copied = work / module["path"]
+    if not copied.is_file():
+        return "not measured"
+    changed = subprocess.run(["git", "log", "-1", "--format=%ct", "--", module["path"]], cwd=ROOT,
+                             capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", module["path"]], cwd=ROOT).returncode
+    if dirty or (changed and int(changed) > copied.stat().st_mtime):
+        return "code changed since"
+    for t in module["tests"]:
+        f = t.split("::")[0]
+        if not (work / f).is_file() or (work / f).read_bytes() != (ROOT / f).read_bytes():
+            return "tests changed since"
+    return "current"
+
+
 def _cell(text: str) -> str:
     return "`" + text.replace("\n", " / ").replace("|", "\\|").replace("`", "'") + "`" if text else "(removed)"
 
 
-def render(results: dict) -> str:
+def render(results: dict, configured: list[dict] | None = None) -> str:
     rows = [results[k] for k in sorted(results)]
     total = {k: sum(r[k] for r in rows) for k in ("mutants", "detected", "survived", "equivalent")}
     scored = total["mutants"] - total["equivalent"]
@@ -384,6 +428,13 @@ def render(results: dict) -> str:
                    f"{r['mutants']} | {r['detected']} | {r['survived']} | {r['equivalent']} | {r['score']:.1f} % |")
     out.append(f"| all | {total['mutants']} | {total['detected']} | {total['survived']} | {total['equivalent']} | "
                f"{100.0 * total['detected'] / scored if scored else 100.0:.1f} % |")
+    missing = [m["path"] for m in configured or [] if m["path"] not in results]
+    stale = [(r["module"], r["state"]) for r in rows if r.get("state", "current") != "current"]
+    if missing or stale:
+        out += ["", "Not every entry is of the code and tests as they are now:", ""]
+        out += [f"- `{m}`: not measured" for m in missing]
+        out += [f"- `{m}`: {st} (tests were only added or made stricter since: its score is a lower bound)"
+                if st == "tests changed since" else f"- `{m}`: {st}" for m, st in stale]
     out += ["", "'killed' counts every detected mutant: failed tests, and the few timeouts "
             "(a mutant that makes a loop run on is detected too); the verdicts by mutmut's own names are in "
             "the results file.", "", "## Survivors", ""]
@@ -440,6 +491,8 @@ def main(argv=None) -> int:
                     help="a module of benchmarks/mutation.toml (path, or name like 'frame'); repeatable")
     ap.add_argument("--max-children", type=int, default=1,
                     help="mutants tested at once (default 1: the machine has 2 cores and other work comes first)")
+    ap.add_argument("--report-only", action="store_true",
+                    help="write the report again from the results file (and the work folders' state); run nothing")
     ap.add_argument("--recheck", action="store_true",
                     help="test the last run's survivors again against the module's tests as they are now "
                          "(for tests added since the run of an unchanged module)")
@@ -453,7 +506,7 @@ def main(argv=None) -> int:
     equivalents = load_equivalents()
     results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.is_file() else {}
     results = {k: v for k, v in results.items() if any(m["path"] == k for m in load_modules())}
-    for module in modules:
+    for module in [] if args.report_only else modules:
         print(f"{module['path']}: mutmut on {len(module['tests'])} test selections "
               f"(log: {(WORK / slug(module['path']) / 'mutmut.log').relative_to(ROOT)})", flush=True)
         if args.recheck:
@@ -467,7 +520,7 @@ def main(argv=None) -> int:
             print(f"    survivors tested again: {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
             RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n",
                                encoding="utf-8")
-            REPORT.write_text(render(results), encoding="utf-8")
+            REPORT.write_text(render(results, load_modules()), encoding="utf-8")
             continue
         kept = args.keep and (WORK / slug(module["path"]) / "mutants").is_dir()
         work = write_workdir(module, args.keep)
@@ -486,7 +539,15 @@ def main(argv=None) -> int:
         print_module(r)
         print(f"    {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
         RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
-        REPORT.write_text(render(results), encoding="utf-8")
+        REPORT.write_text(render(results, load_modules()), encoding="utf-8")
+    configured = load_modules()
+    equivalents = load_equivalents()
+    for m in configured:
+        if m["path"] in results:
+            results[m["path"]] = reapply_equivalents(results[m["path"]], equivalents)
+            results[m["path"]]["state"] = state_of(m)
+    RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+    REPORT.write_text(render(results, configured), encoding="utf-8")
     rows = [results[m["path"]] for m in modules if m["path"] in results]
     low = [r["module"] for r in rows if r["score"] < TARGET or r["equivalent_share"] > MAX_EQUIVALENT_SHARE]
     print(f"report: {REPORT.relative_to(ROOT)}" + (f"; below target: {', '.join(low)}" if low else ""))
