@@ -206,7 +206,9 @@ def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> t
     dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", module["path"]], cwd=ROOT).returncode
     if dirty or (changed and int(changed) > copied.stat().st_mtime):
         raise SystemExit(f"--recheck {module['path']}: the module changed since its run: run it again")
-    # the tests and every other file as they are now (mutmut copied them when the run began)
+    # the tests and every other file as they are now (mutmut copied them when the run began); the
+    # marker says, until the results are written, that the copies are newer than the entry
+    (work / "recheck-interrupted").write_text("a --recheck began and did not finish\n", encoding="utf-8")
     shutil.copytree(ROOT / "tests", work / "mutants" / "tests", dirs_exist_ok=True,
                     ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copytree(ROOT / "rules", work / "mutants" / "rules", dirs_exist_ok=True)
@@ -399,6 +401,8 @@ def state_of(module: dict) -> str:
     dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", module["path"]], cwd=ROOT).returncode
     if dirty or (changed and int(changed) > copied.stat().st_mtime):
         return "code changed since"
+    if (work.parent / "recheck-interrupted").is_file():
+        return "tests changed since"
     for t in module["tests"]:
         f = t.split("::")[0]
         if not (work / f).is_file() or (work / f).read_bytes() != (ROOT / f).read_bytes():
@@ -520,6 +524,7 @@ def main(argv=None) -> int:
             print(f"    survivors tested again: {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
             RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n",
                                encoding="utf-8")
+            (WORK / slug(module["path"]) / "recheck-interrupted").unlink()
             REPORT.write_text(render(results, load_modules()), encoding="utf-8")
             continue
         kept = args.keep and (WORK / slug(module["path"]) / "mutants").is_dir()
