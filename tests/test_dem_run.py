@@ -154,7 +154,7 @@ def test_a_liggghts_mesh_error_is_exit_1_and_no_result(work, first_run):
     lines = _error_lines(r.output)
     assert len(lines) == 1 and "dem run mesh" in lines[0] and "Mesh error" in lines[0]
     log = lines[0].rsplit("see ", 1)[1]
-    assert os.path.isfile(log) and "Mesh error" in open(log).read()
+    assert os.path.isfile(log) and "Mesh error" in open(log, errors="replace").read()
     assert not (broken / "dem" / "mesh").exists()
 
 
