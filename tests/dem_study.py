@@ -10,11 +10,8 @@ bin of `dem run`, and the tests give every run one bed cache per session, so tha
 from __future__ import annotations
 
 import json
-import os
-import shutil
 from pathlib import Path
 
-import pytest
 
 #: every `dem run` of these tests: the tiny bin (550 x 150 x 80 mm) filled with 20 mm spheres (about 750,
 #: against 6 600 of 10 mm): a pass takes about 11 s on one process instead of about 4 min (measured on
@@ -24,13 +21,6 @@ import pytest
 TINY = ("--bin", "tiny", "--particle-diameter", "20 mm")
 #: the runs' meshes, as the open study builds them (the DEM's moving meshes cost half of the default's)
 MESH_DEFLECTION_MM = 0.5
-
-
-def liggghts_or_skip() -> None:
-    if shutil.which("liggghts") is None:
-        if os.environ.get("OPENER_CAD_REQUIRE_LIGGGHTS") == "1":
-            pytest.fail("OPENER_CAD_REQUIRE_LIGGGHTS=1 but no 'liggghts' on PATH (apt-get install liggghts)")
-        pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)")
 
 
 def make_two_run_study(folder: Path) -> Path:

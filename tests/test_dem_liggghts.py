@@ -22,21 +22,13 @@ import subprocess
 
 import numpy as np
 import pytest
+from engines import require_liggghts
 
 pytestmark = pytest.mark.liggghts
 
 SCALE = 0.3
 #: how far (mm) the lowest point of the disks goes past the start of the soil
 INTO_SOIL_MM = 40.0
-
-
-def _liggghts() -> str:
-    exe = shutil.which("liggghts")
-    if exe is None:
-        if os.environ.get("OPENER_CAD_REQUIRE_LIGGGHTS") == "1":
-            pytest.fail("OPENER_CAD_REQUIRE_LIGGGHTS=1 but no 'liggghts' on PATH (apt-get install liggghts)")
-        pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)")
-    return exe
 
 
 def _steps_into_soil(manifest, dt):
@@ -52,7 +44,7 @@ def run(default_output, tmp_path_factory):
     from opener_cad.dem.liggghts import DeckOptions
     from opener_cad.pipeline import write_liggghts_deck
 
-    exe = _liggghts()
+    exe = require_liggghts()
     manifest = json.loads((default_output / "manifest.json").read_text())
     _, probe = write_liggghts_deck(default_output, tmp_path_factory.mktemp("probe") / "deck",
                                    DeckOptions(scale=SCALE, steps=1))
@@ -122,7 +114,7 @@ def test_the_deck_runs_unchanged_under_mpi(default_output, tmp_path):
     from opener_cad.dem.liggghts import DeckOptions, log_problems
     from opener_cad.pipeline import write_liggghts_deck
 
-    exe = _liggghts()
+    exe = require_liggghts()
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         pytest.skip("no mpirun")
@@ -149,7 +141,7 @@ def test_the_log_check_catches_a_sliver_mesh(default_output, tmp_path):
     from opener_cad.mesh.occt import tessellate
     from opener_cad.parts import build_parts
 
-    exe = _liggghts()
+    exe = require_liggghts()
     folder = tmp_path / "b"
     sh.copytree(default_output, folder)
     write_stl(folder / "bracket.stl", tessellate(build_parts(Design())["bracket"]), part="bracket")
@@ -175,7 +167,7 @@ def test_axle_torque_matches_liggghts_own_torque_about_the_axle(run, tmp_path):
     deck2 = run["deck"].parent / "deck_axle"
     deck2.mkdir()
     (deck2 / "in.opener").write_text(text.replace(line, line + f" reference_point {point}"))
-    done = subprocess.run([_liggghts(), "-in", "in.opener"], cwd=deck2, capture_output=True, text=True, timeout=900)
+    done = subprocess.run([require_liggghts(), "-in", "in.opener"], cwd=deck2, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, (done.stdout + done.stderr)[-2000:]
     direct = read_forces(deck2 / FORCES_FILE)["disk_left"]["torque"]
     ours = axle_torque(read_forces(run["deck"] / FORCES_FILE), run["manifest"], run["plan"], "disk_left")

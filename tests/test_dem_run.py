@@ -26,6 +26,7 @@ import sys
 import time
 
 import pytest
+from engines import require_liggghts
 from typer.testing import CliRunner
 
 from opener_cad.cli import app
@@ -33,19 +34,10 @@ from opener_cad.cli import app
 TINY = ["--bin", "tiny", "--particle-diameter", "15 mm", "--np", "2"]
 
 
-def _liggghts() -> str:
-    exe = shutil.which("liggghts")
-    if exe is None:
-        if os.environ.get("OPENER_CAD_REQUIRE_LIGGGHTS") == "1":
-            pytest.fail("OPENER_CAD_REQUIRE_LIGGGHTS=1 but no 'liggghts' on PATH (apt-get install liggghts)")
-        pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)")
-    return exe
-
-
 @pytest.fixture(scope="module")
 def work(tmp_path_factory):
     """A build of the default design at a 1 mm deflection, and a bed cache shared by the tests here."""
-    _liggghts()
+    require_liggghts()
     root = tmp_path_factory.mktemp("demrun")
     r = CliRunner().invoke(app, ["build", "--tolerance", "1 mm", "--out", str(root / "default")])
     assert r.exit_code == 0, r.output

@@ -17,7 +17,8 @@ import subprocess
 import time
 
 import pytest
-from dem_study import TINY, liggghts_or_skip, results_of
+from dem_study import TINY, results_of
+from engines import require_liggghts
 from simulate_helpers import CLI, table
 
 pytestmark = [pytest.mark.liggghts, pytest.mark.xdist_group("dem-study")]
@@ -42,7 +43,7 @@ def _engine_running_for(study, run: str) -> bool:
 
 
 def test_a_two_run_study_is_filled_by_dem_run_and_resumes_after_a_kill(two_run_study_built, dem_beds, tmp_path):
-    liggghts_or_skip()
+    require_liggghts()
     study = tmp_path / "study"
     shutil.copytree(two_run_study_built, study)
 

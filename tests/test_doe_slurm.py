@@ -29,7 +29,8 @@ from opener_cad.doe.errors import DoeError
 from opener_cad.doe.simulate import RunCommand, dem_run_command
 from opener_cad.doe.slurm import SlurmOptions, array_script, array_spec, collect_script, live_runs
 from simulate_helpers import CLI, calls, expected, make_study, scripted_command, table, write_result
-from dem_study import TINY, liggghts_or_skip, results_of
+from dem_study import TINY, results_of
+from engines import require_liggghts
 from slurm_cluster import slurm_cluster  # noqa: F401  (the session fixture)
 
 runner = CliRunner()
@@ -267,10 +268,7 @@ def test_the_launcher_starts_liggghts_on_the_tasks_of_the_array(slurm_cluster, s
     The per-run command here is a probe, not `dem run`: it runs a 3-line LIGGGHTS input
     through $OPENER_CAD_MPI_LAUNCHER, as `dem run` will, and keeps the engine's output.
     """
-    if shutil.which("liggghts") is None:
-        if os.environ.get("OPENER_CAD_REQUIRE_LIGGGHTS") == "1":
-            pytest.fail("OPENER_CAD_REQUIRE_LIGGGHTS=1 but no 'liggghts' on PATH")
-        pytest.skip("LIGGGHTS is not installed (apt-get install liggghts)")
+    require_liggghts()
     st = open_study(study)
     (study / "in.probe").write_text("units si\nregion b block 0 1 0 1 0 1\ncreate_box 1 b\n")
     (study / "run_01").mkdir()
@@ -301,7 +299,7 @@ def test_a_two_run_array_of_the_real_dem_run_through_srun_fills_the_run_table(sl
     One MPI process per task: a pass of ~750 spheres on 2 processes spends its time in MPI's waiting
     when the machine's 2 cores are shared with the other tests (measured: 5 to 8 min per pass at a load
     of 10, against 11 s on one process); srun starting LIGGGHTS on 2 tasks is the launcher test above."""
-    liggghts_or_skip()
+    require_liggghts()
     study = tmp_path / "study"
     shutil.copytree(two_run_study_built, study)
     r = subprocess.run(CLI + ["doe", "simulate", str(study), "--executor", "slurm", "--np", "1", "--time", "20 min",
