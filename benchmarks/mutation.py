@@ -31,6 +31,7 @@ import json
 import os
 import resource
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -165,9 +166,27 @@ def write_workdir(module: dict, keep: bool) -> Path:
     return work
 
 
+#: mutmut 3.10's fork server stops a mutant after half its CPU-time limit of *wall* time as well as at the
+#: limit itself (RLIMIT_CPU). On two cores shared with DEM runs at a higher priority, a mutant under
+#: ``nice -n 19`` may get a few per cent of a core, so that wall-clock stop turns slow survivors into
+#: "timeouts", counted as detected. mutmut is therefore started through this launcher, which stretches the
+#: wall-clock stop by WALL_STRETCH: the kernel's CPU-time limit decides what runs on too long, and the
+#: stretched wall stop only ends a mutant that hangs without using the CPU.
+WALL_STRETCH = 100
+LAUNCHER = f"""
+import sys
+import mutmut.workers.isolation as isolation
+from mutmut.__main__ import cli
+_register = isolation.register_timeout
+isolation.register_timeout = lambda pid, seconds: _register(pid, seconds * {WALL_STRETCH})
+sys.argv[0] = "mutmut"
+cli()
+"""
+
+
 def run_mutmut(module: dict, work: Path, max_children: int, names: list[str]) -> tuple[float, float]:
-    """Run ``mutmut run`` in ``work``; (wall s, CPU s of the children)."""
-    argv = [str(Path(sys.executable).parent / "mutmut"), "run", "--max-children", str(max_children)]
+    """Run ``mutmut run`` in ``work`` (through :data:`LAUNCHER`); (wall s, CPU s of the children)."""
+    argv = [sys.executable, "-c", LAUNCHER, "run", "--max-children", str(max_children)]
     if names:
         argv += names
     elif module.get("sample"):
@@ -187,6 +206,12 @@ def run_mutmut(module: dict, work: Path, max_children: int, names: list[str]) ->
                          f"{work / 'mutmut.log'}:\n{tail}")
     cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     return wall, cpu
+
+
+def _cpu_limit(seconds: int):
+    def limit():
+        resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))
+    return limit
 
 
 def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> tuple[dict, float, float]:
@@ -219,18 +244,33 @@ def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> t
             shutil.copy2(f, work / "mutants" / rel)
     # the verdicts of the last run, read again (so the module's sample and the equivalents list as they
     # are now apply), then each survivor tested again
-    entry = dict(entry, **summarise(module, read_verdicts(module, work), equivalents))
+    # a survivor that an earlier --recheck of the same run detected stays detected (tests are only added
+    # or made stricter between rechecks; a new run of the module starts the list again)
+    earlier = list(entry.get("recheck_detected", []))
+    verdicts = read_verdicts(module, work)
+    # a run before mutmut was started through LAUNCHER may have stopped slow mutants by the wall clock:
+    # its "timeouts" are tested again too, under the CPU-time limit only
+    timeouts = [] if entry.get("cpu_time_stops") else [v for v in verdicts if v["status"] == "timeout"]
+    entry = dict(entry, **summarise(module, verdicts, equivalents))
     mine = [e for e in equivalents if e["module"] == module["path"]]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    survivors, equivalent, detected, used = [], [], 0, set()
+    survivors, equivalent, used = [], [], set()
+    found = [n for n in earlier if any(s["name"] == n for s in entry["survivors"] + entry["equivalents"])]
     argv = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *module["tests"]]
     # the tests pass on the unmutated code in that folder, or a failure would mean nothing
     baseline = subprocess.run(argv, cwd=work / "mutants", env=dict(os.environ, PYTHONHASHSEED="0"),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
     if baseline != 0:
         raise SystemExit(f"--recheck {module['path']}: the tests fail without a mutant (exit {baseline})")
-    for s in entry["survivors"] + entry["equivalents"]:
+    # a mutant may use ten times the CPU time of the unmutated tests (at least a minute)
+    mid = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_limit = max(60, int(10 * ((mid.ru_utime + mid.ru_stime) - (before.ru_utime + before.ru_stime))))
+    reexamined = 0
+    for s in entry["survivors"] + entry["equivalents"] + timeouts:
+        if s["name"] in found:
+            continue
+        timed_out = s in timeouts
         match = next((i for i, e in enumerate(mine) if e["function"] == s["function"]
                       and _norm(e["before"]) == _norm(s["before"]) and _norm(e["after"]) == _norm(s["after"])), None)
         if match is not None:
@@ -238,23 +278,30 @@ def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> t
             equivalent.append(dict(s, reason=mine[match]["reason"].strip()))
             continue
         env = dict(os.environ, PYTHONHASHSEED="0", MUTANT_UNDER_TEST=s["name"])
+        # the limit is CPU time (a busy machine slows a mutant down but does not stop it); the wall
+        # clock only ends one that hangs without using the CPU
         try:
             code = subprocess.run(argv, cwd=work / "mutants", env=env, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL, timeout=900).returncode
+                                  stderr=subprocess.DEVNULL, preexec_fn=_cpu_limit(cpu_limit),
+                                  timeout=cpu_limit * WALL_STRETCH).returncode
         except subprocess.TimeoutExpired:
             code = -1
         if code == 0:
             survivors.append(s)
-        elif code in (1, -1):  # a test failed, or the mutant ran on past the limit
-            detected += 1
+            reexamined += timed_out  # a "timeout" of the run that the tests let through: not detected
+        elif code in (1, -1, -signal.SIGXCPU, -signal.SIGKILL):  # a test failed, or it ran on past the limit
+            if not timed_out:
+                found.append(s["name"])
         else:
             raise SystemExit(f"--recheck {s['name']}: pytest exited {code} (not a test failure)")
     wall = time.perf_counter() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = dict(entry, tests=module["tests"], survivors=survivors, equivalents=equivalent,
                stale_equivalents=[dict(e) for i, e in enumerate(mine) if i not in used],
-               survived=len(survivors), equivalent=len(equivalent), detected=entry["detected"] + detected,
-               rechecked=len(entry["survivors"]) + len(entry["equivalents"]), rechecked_detected=detected)
+               survived=len(survivors), equivalent=len(equivalent),
+               detected=entry["detected"] + len(found) - reexamined,
+               rechecked=len(entry["survivors"]) + len(entry["equivalents"]) + len(timeouts),
+               rechecked_detected=len(found), recheck_detected=sorted(found), cpu_time_stops=True)
     scored = out["mutants"] - out["equivalent"]
     out["score"] = round(100.0 * out["detected"] / scored, 2) if scored else 100.0
     out["equivalent_share"] = round(100.0 * out["equivalent"] / out["mutants"], 2) if out["mutants"] else 0.0
@@ -282,7 +329,7 @@ def read_verdicts(module: dict, work: Path) -> list[dict]:
             span = data.source_span_by_key.get(key)
             item = {"name": key, "function": function, "line": span.start_line if span else None,
                     "status": status_by_exit_code[code]}
-            if item["status"] not in DETECTED:
+            if item["status"] not in DETECTED or item["status"] == "timeout":
                 diff = get_diff_for_mutant(key, path=Path(module["path"])).splitlines()
                 item["before"] = "\n".join(x[1:].strip() for x in diff if x.startswith("-") and not x.startswith("---"))
                 item["after"] = "\n".join(x[1:].strip() for x in diff if x.startswith("+") and not x.startswith("+++"))
@@ -489,6 +536,25 @@ def render(results: dict, configured: list[dict] | None = None) -> str:
     return "\n".join(out) + "\n"
 
 
+def store(update) -> dict:
+    """Apply ``update`` (a function of the results dict) to the results file as it is now, under a lock:
+    runs of different modules at the same time each replace their own entry only."""
+    import fcntl
+
+    WORK.mkdir(parents=True, exist_ok=True)
+    with open(WORK / ".results.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.is_file() else {}
+        configured = load_modules()
+        results = {k: v for k, v in results.items() if any(m["path"] == k for m in configured)}
+        update(results)
+        tmp = RESULTS.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+        tmp.replace(RESULTS)
+        REPORT.write_text(render(results, configured), encoding="utf-8")
+    return results
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--module", action="append", default=[],
@@ -511,6 +577,7 @@ def main(argv=None) -> int:
     results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.is_file() else {}
     results = {k: v for k, v in results.items() if any(m["path"] == k for m in load_modules())}
     for module in [] if args.report_only else modules:
+        results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.is_file() else {}
         print(f"{module['path']}: mutmut on {len(module['tests'])} test selections "
               f"(log: {(WORK / slug(module['path']) / 'mutmut.log').relative_to(ROOT)})", flush=True)
         if args.recheck:
@@ -519,13 +586,10 @@ def main(argv=None) -> int:
                 raise SystemExit(f"--recheck {module['path']}: no earlier run in {RESULTS.name}")
             r, wall, cpu = recheck(module, entry, WORK / slug(module["path"]), equivalents)
             r.update(update_wall_s=round(wall, 1), update_cpu_s=round(cpu, 1))
-            results[module["path"]] = r
+            results = store(lambda res: res.__setitem__(module["path"], r))
             print_module(r)
             print(f"    survivors tested again: {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
-            RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n",
-                               encoding="utf-8")
             (WORK / slug(module["path"]) / "recheck-interrupted").unlink()
-            REPORT.write_text(render(results, load_modules()), encoding="utf-8")
             continue
         kept = args.keep and (WORK / slug(module["path"]) / "mutants").is_dir()
         work = write_workdir(module, args.keep)
@@ -537,22 +601,24 @@ def main(argv=None) -> int:
                      update_wall_s=round(wall, 1), update_cpu_s=round(cpu, 1))
         else:
             r.update(wall_s=round(wall, 1), cpu_s=round(cpu, 1))
-        r.update(mutmut=version("mutmut"))
+        # every mutant tested by this run was started through LAUNCHER (with --keep, the kept verdicts
+        # are the earlier run's)
+        r.update(mutmut=version("mutmut"), cpu_time_stops=not kept or previous.get("cpu_time_stops", False))
         if r["not_checked"]:
             print(f"    {r['not_checked']} mutants were not tested (an interrupted run?): run again without --keep")
-        results[module["path"]] = r
+        results = store(lambda res: res.__setitem__(module["path"], r))
         print_module(r)
         print(f"    {wall / 60:.1f} min wall, {cpu / 60:.1f} min CPU", flush=True)
-        RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
-        REPORT.write_text(render(results, load_modules()), encoding="utf-8")
     configured = load_modules()
     equivalents = load_equivalents()
-    for m in configured:
-        if m["path"] in results:
-            results[m["path"]] = reapply_equivalents(results[m["path"]], equivalents)
-            results[m["path"]]["state"] = state_of(m)
-    RESULTS.write_text(json.dumps(results, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
-    REPORT.write_text(render(results, configured), encoding="utf-8")
+
+    def refresh(res):
+        for m in configured:
+            if m["path"] in res:
+                res[m["path"]] = reapply_equivalents(res[m["path"]], equivalents)
+                res[m["path"]]["state"] = state_of(m)
+
+    results = store(refresh)
     rows = [results[m["path"]] for m in modules if m["path"] in results]
     low = [r["module"] for r in rows if r["score"] < TARGET or r["equivalent_share"] > MAX_EQUIVALENT_SHARE]
     print(f"report: {REPORT.relative_to(ROOT)}" + (f"; below target: {', '.join(low)}" if low else ""))
