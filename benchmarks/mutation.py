@@ -31,7 +31,6 @@ import json
 import os
 import resource
 import shutil
-import signal
 import subprocess
 import sys
 import time
@@ -208,21 +207,17 @@ def run_mutmut(module: dict, work: Path, max_children: int, names: list[str]) ->
     return wall, cpu
 
 
-def _cpu_limit(seconds: int):
-    def limit():
-        resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))
-    return limit
-
-
 def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> tuple[dict, float, float]:
-    """Test each survivor of ``entry`` again against the module's tests as they are now.
+    """Test each survivor of the module's last run again against its tests as they are now.
 
     mutmut's own update (``--keep``) retests every mutant of every function that a new or changed test
     reaches; when tests were only added or strengthened since the last run of an unchanged module, a
-    killed mutant stays killed, so only the survivors need a new run. Each runs in mutmut's mutants
-    folder with ``MUTANT_UNDER_TEST`` naming it, as mutmut runs it; a failed test or a run past the time
-    limit detects it. A survivor now in the equivalents list is counted as equivalent instead. Returns
-    the entry with the verdicts updated, and the wall and CPU time."""
+    killed mutant stays killed, so only the survivors need a new run. This names them to ``mutmut run``
+    in the module's work folder: mutmut copies the tests afresh, runs its call records again for the new
+    or changed tests, and tests each named mutant against the tests that call its function, as in a full
+    run. A survivor in the equivalents list is not run. The "timeouts" of a run made before mutmut was
+    started through LAUNCHER (whose wall-clock stop may have ended slow survivors) are named too.
+    Returns the entry with the verdicts updated, and the wall and CPU time."""
     copied = work / "mutants" / module["path"]
     if not copied.is_file():
         raise SystemExit(f"--recheck {module['path']}: no mutants folder in {work}: run the module first")
@@ -231,81 +226,21 @@ def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> t
     dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", module["path"]], cwd=ROOT).returncode
     if dirty or (changed and int(changed) > copied.stat().st_mtime):
         raise SystemExit(f"--recheck {module['path']}: the module changed since its run: run it again")
-    # the tests and every other file as they are now (mutmut copied them when the run began); the
-    # marker says, until the results are written, that the copies are newer than the entry
     (work / "recheck-interrupted").write_text("a --recheck began and did not finish\n", encoding="utf-8")
-    shutil.copytree(ROOT / "tests", work / "mutants" / "tests", dirs_exist_ok=True,
-                    ignore=shutil.ignore_patterns("__pycache__"))
-    shutil.copytree(ROOT / "rules", work / "mutants" / "rules", dirs_exist_ok=True)
-    for f in (ROOT / "opener_cad").rglob("*"):
-        rel = f.relative_to(ROOT)
-        if f.is_file() and str(rel) != module["path"] and "__pycache__" not in rel.parts:
-            (work / "mutants" / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(f, work / "mutants" / rel)
-    # the verdicts of the last run, read again (so the module's sample and the equivalents list as they
-    # are now apply), then each survivor tested again
-    # a survivor that an earlier --recheck of the same run detected stays detected (tests are only added
-    # or made stricter between rechecks; a new run of the module starts the list again)
-    earlier = list(entry.get("recheck_detected", []))
+    write_workdir(module, keep=True)  # the module's test list and mutmut settings as they are now
     verdicts = read_verdicts(module, work)
-    # a run before mutmut was started through LAUNCHER may have stopped slow mutants by the wall clock:
-    # its "timeouts" are tested again too, under the CPU-time limit only
-    timeouts = [] if entry.get("cpu_time_stops") else [v for v in verdicts if v["status"] == "timeout"]
-    entry = dict(entry, **summarise(module, verdicts, equivalents))
-    mine = [e for e in equivalents if e["module"] == module["path"]]
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t = time.perf_counter()
-    survivors, equivalent, used = [], [], set()
-    found = [n for n in earlier if any(s["name"] == n for s in entry["survivors"] + entry["equivalents"])]
-    argv = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *module["tests"]]
-    # the tests pass on the unmutated code in that folder, or a failure would mean nothing
-    baseline = subprocess.run(argv, cwd=work / "mutants", env=dict(os.environ, PYTHONHASHSEED="0"),
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
-    if baseline != 0:
-        raise SystemExit(f"--recheck {module['path']}: the tests fail without a mutant (exit {baseline})")
-    # a mutant may use ten times the CPU time of the unmutated tests (at least a minute)
-    mid = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu_limit = max(60, int(10 * ((mid.ru_utime + mid.ru_stime) - (before.ru_utime + before.ru_stime))))
-    reexamined = 0
-    for s in entry["survivors"] + entry["equivalents"] + timeouts:
-        if s["name"] in found:
-            continue
-        timed_out = s in timeouts
-        match = next((i for i, e in enumerate(mine) if e["function"] == s["function"]
-                      and _norm(e["before"]) == _norm(s["before"]) and _norm(e["after"]) == _norm(s["after"])), None)
-        if match is not None:
-            used.add(match)
-            equivalent.append(dict(s, reason=mine[match]["reason"].strip()))
-            continue
-        env = dict(os.environ, PYTHONHASHSEED="0", MUTANT_UNDER_TEST=s["name"])
-        # the limit is CPU time (a busy machine slows a mutant down but does not stop it); the wall
-        # clock only ends one that hangs without using the CPU
-        try:
-            code = subprocess.run(argv, cwd=work / "mutants", env=env, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL, preexec_fn=_cpu_limit(cpu_limit),
-                                  timeout=cpu_limit * WALL_STRETCH).returncode
-        except subprocess.TimeoutExpired:
-            code = -1
-        if code == 0:
-            survivors.append(s)
-            reexamined += timed_out  # a "timeout" of the run that the tests let through: not detected
-        elif code in (1, -1, -signal.SIGXCPU, -signal.SIGKILL):  # a test failed, or it ran on past the limit
-            if not timed_out:
-                found.append(s["name"])
-        else:
-            raise SystemExit(f"--recheck {s['name']}: pytest exited {code} (not a test failure)")
-    wall = time.perf_counter() - t
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    out = dict(entry, tests=module["tests"], survivors=survivors, equivalents=equivalent,
-               stale_equivalents=[dict(e) for i, e in enumerate(mine) if i not in used],
-               survived=len(survivors), equivalent=len(equivalent),
-               detected=entry["detected"] + len(found) - reexamined,
-               rechecked=len(entry["survivors"]) + len(entry["equivalents"]) + len(timeouts),
-               rechecked_detected=len(found), recheck_detected=sorted(found), cpu_time_stops=True)
-    scored = out["mutants"] - out["equivalent"]
-    out["score"] = round(100.0 * out["detected"] / scored, 2) if scored else 100.0
-    out["equivalent_share"] = round(100.0 * out["equivalent"] / out["mutants"], 2) if out["mutants"] else 0.0
-    return out, wall, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    first = summarise(module, verdicts, equivalents)
+    names = [s["name"] for s in first["survivors"]]
+    if not entry.get("cpu_time_stops"):
+        names += [v["name"] for v in verdicts if v["status"] == "timeout"]
+    wall = cpu = 0.0
+    if names:
+        wall, cpu = run_mutmut(module, work, 1, names)
+    after = read_verdicts(module, work)
+    out = dict(entry, **summarise(module, after, equivalents))
+    out.update(rechecked=len(names), cpu_time_stops=True,
+               rechecked_detected=sum(v["name"] in names and v["status"] in DETECTED for v in after))
+    return out, wall, cpu
 
 
 def read_verdicts(module: dict, work: Path) -> list[dict]:
