@@ -235,7 +235,16 @@ def recheck(module: dict, entry: dict, work: Path, equivalents: list[dict]) -> t
         names += [v["name"] for v in verdicts if v["status"] == "timeout"]
     wall = cpu = 0.0
     if names:
+        # mutmut may drop every earlier verdict when its settings or call records changed since the run
+        # (it then plans a full run); the verdicts of the mutants not named are put back as they were
+        meta = work / "mutants" / (module["path"] + ".meta")
+        kept = json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"]
         wall, cpu = run_mutmut(module, work, 1, names)
+        data = json.loads(meta.read_text(encoding="utf-8"))
+        for key, code in kept.items():
+            if key not in names and code is not None and data["exit_code_by_key"].get(key) is None:
+                data["exit_code_by_key"][key] = code
+        meta.write_text(json.dumps(data), encoding="utf-8")
     after = read_verdicts(module, work)
     out = dict(entry, **summarise(module, after, equivalents))
     out.update(rechecked=len(names), cpu_time_stops=True,

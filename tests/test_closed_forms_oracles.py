@@ -173,3 +173,42 @@ def test_furrow_widths_against_the_sampled_parts(label):
         assert bool(got.holds) == holds, (name, label)
         # the sampled hull lies inside the exact one: the closed form is never narrower
         assert want - 1e-9 <= float(got.width) <= want + HULL_TOL, (name, label, float(got.width), want)
+
+
+def test_a_soil_baffle_as_thick_as_the_seed_baffle_that_sets_the_width_leaves_it_exact():
+    # 10 mm below the surface the disks' slice is narrower than the 30 mm seed baffle, and the soil
+    # baffle (30 mm, its lower edge at the convergence point) reaches down past that height: a plate no
+    # thicker than the one that sets the width cannot widen it, rim cut-outs or not
+    d = Design(seed_baffle_outlet_height=0.5, seed_baffle_thickness=30.0, soil_baffle_thickness=30.0,
+               soil_baffle_lift=0.0, convergence_angle=30.0)
+    z0 = -10.0
+    assert opener_layout(d).soil_baffle_box[2] <= z0
+    want, holds = _width_oracle(d, z0)
+    assert want == pytest.approx(30.0) and holds
+    da = design_arrays(d.values())
+    got = cf.furrow_width(da, frame_arrays(da), z0)
+    assert float(got.width) == pytest.approx(30.0) and bool(got.holds)
+
+
+def test_an_axle_end_a_hair_above_the_surface_leaves_the_surface_width_exact():
+    # the "axle through the surface" opener with the depth set so that the axle's lowest point lies
+    # 0.05 mm above the soil surface, then 0.05 mm below it: the lowest point of a circle of radius r in
+    # a plane with unit normal n lies r sqrt(1 - n_z^2) below its centre (tests/test_closed_forms_oracles'
+    # _width_oracle), here about 0.12 mm less than r
+    from scipy.optimize import brentq
+
+    base = dict(WIDTH_CASES["axle through the surface"])
+    del base["depth"]
+
+    def axle_low(depth):
+        d = Design(**base, depth=depth)
+        fr, lay = opener_frame(d), opener_layout(d)
+        ends = [fr.axle_point, fr.axle_point + lay.axle_length * fr.normal_left]
+        return min(p[2] for p in ends) - d.axle_diameter / 2 * np.sqrt(1 - fr.normal_left[2] ** 2)
+
+    for gap, exact in ((0.05, True), (-0.05, False)):
+        depth = brentq(lambda h: axle_low(h) - gap, 20.0, 80.0, xtol=1e-9)
+        d = Design(**base, depth=depth)
+        assert bool(_width_oracle(d, 0.0)[1]) is exact
+        da = design_arrays(d.values())
+        assert bool(cf.surface_width(da, frame_arrays(da)).holds) is exact, gap
