@@ -291,6 +291,9 @@ def summarise(module: dict, verdicts: list[dict], equivalents: list[dict]) -> di
     mine = [e for e in equivalents if e["module"] == module["path"]]
     used = set()
     survivors, equivalent, detected = [], [], 0
+    # an interrupted run leaves mutants "not checked": they are counted apart, not as survivors
+    not_checked = sum(v["status"] == "not checked" for v in verdicts)
+    verdicts = [v for v in verdicts if v["status"] != "not checked"]
     for v in verdicts:
         if v["status"] in DETECTED:
             detected += 1
@@ -304,7 +307,6 @@ def summarise(module: dict, verdicts: list[dict], equivalents: list[dict]) -> di
             survivors.append(v)
     total = len(verdicts)
     scored = total - len(equivalent)
-    not_checked = sum(v["status"] == "not checked" for v in verdicts)
     stale = [dict(e) for i, e in enumerate(mine) if i not in used]
     return {
         "module": module["path"], "tests": module["tests"], "functions": module.get("functions", []),
@@ -470,13 +472,13 @@ def render(results: dict, configured: list[dict] | None = None) -> str:
             "|---|---:|---:|---:|---:|---:|---:|"]
 
     def minutes(r, key):
-        return f"{r[key] / 60:.1f} min" if key in r else ""
+        return f"{r[key] / 60:.1f} min" if r.get(key) is not None else ""
 
     for r in rows:
         out.append(f"| `{r['module']}` | {len(r['tests'])} | {r['mutants']} | {minutes(r, 'wall_s')} | "
                    f"{minutes(r, 'cpu_s')} | {minutes(r, 'update_wall_s')} | {minutes(r, 'update_cpu_s')} |")
-    out.append(f"| all | | {total['mutants']} | {sum(r['wall_s'] for r in rows) / 60:.1f} min | "
-               f"{sum(r['cpu_s'] for r in rows) / 60:.1f} min | | |")
+    out.append(f"| all | | {total['mutants']} | {sum(r.get('wall_s') or 0 for r in rows) / 60:.1f} min | "
+               f"{sum(r.get('cpu_s') or 0 for r in rows) / 60:.1f} min | | |")
     return "\n".join(out) + "\n"
 
 
@@ -510,6 +512,9 @@ def main(argv=None) -> int:
     ap.add_argument("--recheck", action="store_true",
                     help="test the last run's survivors again against the module's tests as they are now "
                          "(for tests added since the run of an unchanged module)")
+    ap.add_argument("--collect", action="store_true",
+                    help="read the verdicts of the module's work folder as they are (an interrupted or a still "
+                         "running run) into the results; run nothing")
     ap.add_argument("--keep", action="store_true",
                     help="reuse the work folder and mutmut's records of the last run: mutmut then tests again "
                          "only the mutants of functions whose code or tests changed (development)")
@@ -524,6 +529,23 @@ def main(argv=None) -> int:
         results = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.is_file() else {}
         print(f"{module['path']}: mutmut on {len(module['tests'])} test selections "
               f"(log: {(WORK / slug(module['path']) / 'mutmut.log').relative_to(ROOT)})", flush=True)
+        if args.collect:
+            work = WORK / slug(module["path"])
+            for _ in range(10):  # mutmut may be writing its records: read again
+                try:
+                    r = summarise(module, read_verdicts(module, work), equivalents)
+                    break
+                except ValueError:
+                    time.sleep(2)
+            else:
+                raise SystemExit(f"--collect {module['path']}: the records in {work} cannot be read")
+            # the run began when its setup.cfg was written; its last verdict is the records' time
+            meta = work / "mutants" / (module["path"] + ".meta")
+            r.update(wall_s=round(meta.stat().st_mtime - (work / "setup.cfg").stat().st_mtime, 1), cpu_s=None,
+                     mutmut=version("mutmut"), cpu_time_stops=True, collected=True)
+            results = store(lambda res: res.__setitem__(module["path"], r))
+            print_module(r)
+            continue
         if args.recheck:
             entry = results.get(module["path"])
             if not entry:
@@ -559,8 +581,12 @@ def main(argv=None) -> int:
     def refresh(res):
         for m in configured:
             if m["path"] in res:
-                res[m["path"]] = reapply_equivalents(res[m["path"]], equivalents)
-                res[m["path"]]["state"] = state_of(m)
+                r = res[m["path"]] = reapply_equivalents(res[m["path"]], equivalents)
+                r["state"] = state_of(m)
+                if r.get("not_checked"):
+                    r["state"] = ("" if r["state"] == "current" else r["state"] + "; ") + (
+                        f"run interrupted: {r['not_checked']} of the {r['mutants'] + r['not_checked']} mutants "
+                        "in scope not tested (the score is that of the mutants tested)")
 
     results = store(refresh)
     rows = [results[m["path"]] for m in modules if m["path"] in results]
