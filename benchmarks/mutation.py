@@ -582,7 +582,10 @@ def main(argv=None) -> int:
         for m in configured:
             if m["path"] in res:
                 r = res[m["path"]] = reapply_equivalents(res[m["path"]], equivalents)
-                r["state"] = state_of(m)
+                # without the work folder (a fresh clone) the state found where the run was made stands
+                found = state_of(m)
+                r["measured_state"] = r.get("measured_state", "current") if found == "not measured" else found
+                r["state"] = r["measured_state"]
                 if r.get("not_checked"):
                     r["state"] = ("" if r["state"] == "current" else r["state"] + "; ") + (
                         f"run interrupted: {r['not_checked']} of the {r['mutants'] + r['not_checked']} mutants "

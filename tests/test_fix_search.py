@@ -263,6 +263,12 @@ def test_the_bracket_fixes_step_on_when_the_first_value_does_not_verify():
     thick = found["bracket_thickness"]
     # the bisection on the left side finds 21.49 or 21.50; stepping down by 0.01, 0.02, 0.04 verifies
     assert thick.value in (pytest.approx(21.42), pytest.approx(21.43))
+    # which of the two: the documented steps from the bisection's value (itself tested above)
+    from opener_cad.design import PARAMETER_BY_KEY
+
+    best = fixes._bisect_largest(Design(bracket_thickness=30), "bracket_thickness",
+                                 PARAMETER_BY_KEY["bracket_thickness"].low, 30.0, plate_binds)
+    assert thick.value == pytest.approx(stepped(best, -1, lambda v: v <= 21.45))
     assert thick.text == (f"largest bracket thickness that fits: bracket_thickness = {thick.value:.2f} mm "
                           "(now 30 mm; at most this, others unchanged)")
     assert thick.verified_value == 1.7
@@ -352,3 +358,63 @@ def test_fixes_for_the_bracket_and_the_soil_baffle_step_their_parameter(monkeypa
                             None)
     # 3.25 mm measures 2.98, 3.26 gives 2.99, 3.28 gives 3.01: the first at or above the limit
     assert [(f.parameter, f.value) for f in found] == [("soil_baffle_clearance", 3.28)]
+
+
+def test_an_outlet_fix_less_than_a_millimetre_above_the_surface_says_so():
+    # the disk angle at which the construction's outlet fix lies 0.5 mm above the soil surface (z = 0,
+    # depth mm above the furrow's bottom): the note is due for any height above the surface
+    def above_surface(phi):
+        d = Design(disk_angle=phi)
+        return root(d, "seed_baffle_outlet_height", 20.0, 250.0) - d.depth - 0.5
+
+    phi = brentq(above_surface, 6.0, 9.0, xtol=1e-9)
+    design = Design(disk_angle=phi)
+    found = by_parameter(fixes._seed_baffle_fixes(seed_rule(), design, LIMIT, construction_ok()))
+    h = found["seed_baffle_outlet_height"]
+    assert h.value == pytest.approx(up(design.depth + 0.5), abs=1e-9)
+    assert h.text.endswith("(now 20 mm; at least this, others unchanged); the outlet would then be above the soil surface")
+
+
+def test_the_smallest_phi_finds_a_window_narrower_than_a_degree_below_the_refused_angles():
+    # the small opener of the test above: the layout refuses every angle from a_ref on (found here by
+    # bisection on the layout's refusal). Starting 1.2 deg below a_ref, the half-degree search tries
+    # a_ref - 0.7 (short of the limit), then a_ref - 0.2 (past it): the root, set by the construction at
+    # a_ref - 0.45, lies in the only half-degree bracket below the refused angles
+    from opener_cad.layout import opener_layout
+
+    d = Design(disk_diameter=150.0, depth=20.0, bracket_boss_diameter=20.0, hub_diameter=40.0, bore_diameter=20.0,
+               axle_diameter=15.0, seed_baffle_thickness=30, seed_baffle_outlet_height=168.0, disk_angle=5.0)
+
+    def refused(phi):
+        try:
+            opener_layout(d.replace(disk_angle=phi))
+        except ParameterError:
+            return True
+        return False
+
+    lo, hi = 20.0, 40.0
+    assert not refused(lo) and refused(hi)
+    while hi - lo > 1e-9:
+        lo, hi = (lo, (lo + hi) / 2) if refused((lo + hi) / 2) else ((lo + hi) / 2, hi)
+    a_ref = hi
+    assert all(refused(a) for a in (a_ref + 0.3, a_ref + 1.0, 40.0, 59.0))
+    r = a_ref - 0.45
+    limit = seed_baffle_oracle(d.replace(disk_angle=r))["value"]
+    start = d.replace(disk_angle=a_ref - 1.2)
+    assert seed_baffle_oracle(start)["value"] < limit < seed_baffle_oracle(d.replace(disk_angle=a_ref - 0.2))["value"]
+    assert fixes._smallest_phi(start, limit) == pytest.approx(r, abs=1e-5)
+
+
+def test_an_outlet_fix_that_misses_by_a_hair_steps_up_by_a_hundredth():
+    # verified against a check set between the construction's clearance at the rounded root and at
+    # 0.01 mm above it: the root fails, the first step up (0.01 mm) passes
+    design = Design(disk_angle=9)
+    h0 = up(root(design, "seed_baffle_outlet_height", 20.0, 200.0))
+
+    def clearance(h):
+        return seed_baffle_oracle(design.replace(seed_baffle_outlet_height=h))["value"]
+
+    assert clearance(h0) < clearance(h0 + 0.01)
+    strict = (clearance(h0) + clearance(h0 + 0.01)) / 2
+    found = by_parameter(fixes._seed_baffle_fixes(seed_rule(), design, LIMIT, construction_ok(strict)))
+    assert found["seed_baffle_outlet_height"].value == pytest.approx(h0 + 0.01, abs=1e-9)
