@@ -212,3 +212,77 @@ def test_an_axle_end_a_hair_above_the_surface_leaves_the_surface_width_exact():
         assert bool(_width_oracle(d, 0.0)[1]) is exact
         da = design_arrays(d.values())
         assert bool(cf.surface_width(da, frame_arrays(da)).holds) is exact, gap
+
+
+# ----------------------------------------------------------------------------
+# the branches that the OCCT comparisons above reach too seldom (issue 13's survivors)
+
+def _random_buildable(n, seed):
+    rng = np.random.default_rng(seed)
+    vals = {p.key: rng.uniform(p.low, p.high, n) for p in PARAMETERS}
+    da = design_arrays(vals)
+    idx = np.nonzero(cf.buildable(da))[0]
+    return design_arrays({k: v[idx] for k, v in vals.items()})
+
+
+def test_the_corner_form_is_the_nearest_corner_by_its_distance_from_the_inner_face_plane():
+    """Over an array of designs: the corner form, its corner and its foot against each of the four
+    corners' signed distance from the left inner-face plane, -(p - centre) . normal (frame.py's plane,
+    layout.py's outline), the least of them picked by hand. In buildable designs the outlet's rear
+    corner is always the least (the others lie above it or ahead of it), so the array holds designs in
+    the allowed ranges that the layout refuses too (outlet above the flange), where another corner is."""
+    from opener_cad.layout import flange_bottom_z, seed_baffle_corners
+
+    rng = np.random.default_rng(7)
+    da = design_arrays({p.key: rng.uniform(p.low, p.high, 2000) for p in PARAMETERS})
+    f = frame_arrays(da)
+    res = cf.seed_baffle_clearance(da)
+    pts = seed_baffle_corners(da, f.axle[0], flange_bottom_z(da, f.top_z))
+    half = da.seed_baffle_thickness / 2
+    dist = np.stack([-((x - f.centre[0]) * f.normal[0] + (half - f.centre[1]) * f.normal[1]
+                       + (z - f.centre[2]) * f.normal[2]) for x, z in pts])  # (4, k)
+    i = np.argmin(dist, axis=0)
+    assert len(set(i.tolist())) >= 2  # the least corner is not always the same one
+    ar = np.arange(len(i))
+    np.testing.assert_allclose(res.corner_form, dist[i, ar], atol=1e-9)
+    np.testing.assert_allclose(res.corner[0], np.stack([np.broadcast_to(x, i.shape) for x, _ in pts])[i, ar],
+                               atol=1e-9)
+    np.testing.assert_allclose(res.corner[2], np.stack([np.broadcast_to(z, i.shape) for _, z in pts])[i, ar],
+                               atol=1e-9)
+    for k in range(3):  # the foot: the corner moved along the normal by its distance, onto the plane
+        np.testing.assert_allclose(res.foot[k], res.corner[k] + dist[i, ar] * f.normal[k], atol=1e-9)
+
+
+def _brute_quad_nearest(x, z, qx, qz, n=4001):
+    """Nearest point of a convex quad by dense sampling of its edges; the point itself where it lies
+    inside (all cross products of one sign, either orientation)."""
+    t = np.linspace(0.0, 1.0, n)
+    ex = np.concatenate([qx[i] + t * (qx[(i + 1) % 4] - qx[i]) for i in range(4)])
+    ez = np.concatenate([qz[i] + t * (qz[(i + 1) % 4] - qz[i]) for i in range(4)])
+    cr = [(qx[(i + 1) % 4] - qx[i]) * (z - qz[i]) - (qz[(i + 1) % 4] - qz[i]) * (x - qx[i]) for i in range(4)]
+    if all(c >= 0 for c in cr) or all(c <= 0 for c in cr):
+        return x, z
+    j = np.argmin((ex - x) ** 2 + (ez - z) ** 2)
+    return ex[j], ez[j]
+
+
+def test_quad_nearest_of_several_quads_of_either_orientation_against_dense_edge_sampling():
+    rng = np.random.default_rng(11)
+    k, m = 16, 30
+    qx, qz = np.empty((k, 4)), np.empty((k, 4))
+    for q in range(k):  # convex quads: four points on an ellipse in angular order, some clockwise
+        ang = np.sort(rng.uniform(0, 2 * np.pi, 4))
+        ang = ang if q % 2 == 0 else ang[::-1]
+        a, b = rng.uniform(5, 40, 2)
+        cx, cz = rng.uniform(-100, 100, 2)
+        qx[q], qz[q] = cx + a * np.cos(ang), cz + b * np.sin(ang)
+    x = qx.mean(axis=1)[:, None] + rng.uniform(-60, 60, (k, m))
+    z = qz.mean(axis=1)[:, None] + rng.uniform(-60, 60, (k, m))
+    nx_, nz_ = cf._quad_nearest(x, z, qx, qz)
+    inside = 0
+    for q in range(k):
+        for p in range(m):
+            bx, bz = _brute_quad_nearest(x[q, p], z[q, p], qx[q], qz[q])
+            inside += (bx, bz) == (x[q, p], z[q, p])
+            assert np.hypot(nx_[q, p] - bx, nz_[q, p] - bz) < 0.05, (q, p)
+    assert 0 < inside < k * m  # points inside and outside
