@@ -286,3 +286,52 @@ def test_quad_nearest_of_several_quads_of_either_orientation_against_dense_edge_
             inside += (bx, bz) == (x[q, p], z[q, p])
             assert np.hypot(nx_[q, p] - bx, nz_[q, p] - bz) < 0.05, (q, p)
     assert 0 < inside < k * m  # points inside and outside
+
+
+def test_hull_slice_at_the_lowest_point_of_its_lowest_circle_is_that_point():
+    """At the height of the hull's lowest point (the lowest point of its lower circle) the slice is that
+    point: its y by hand, c + a n - r (e_z - n_z n) / sqrt(1 - n_z^2); just below, no slice."""
+    ny, nz = 0.8, -0.6  # a tilted axis (the x-component does not enter)
+    cy, cz = 3.0, 200.0
+    circles = ((250.0, 0.0), (240.0, 12.0))
+    tilt = np.sqrt(1 - nz * nz)
+    lows = [(cz + a * nz - r * tilt, cy + a * ny + r * nz * ny / tilt) for r, a in circles]
+    z_low, y_low = min(lows)
+    got = cf.hull_slice_max_y(np.array([cy]), np.array([cz]), np.array([ny]), np.array([nz]), circles,
+                              np.array([z_low]))
+    np.testing.assert_allclose(got, [y_low], atol=1e-4)
+    below = cf.hull_slice_max_y(np.array([cy]), np.array([cz]), np.array([ny]), np.array([nz]), circles,
+                                np.array([z_low - 1e-6]))
+    assert below[0] == -np.inf
+
+
+def test_prism_circle_distance_against_a_densely_sampled_circle_and_a_box():
+    """Rectangular prisms (the quad an axis-aligned rectangle, so the nearest point of the box to a
+    point is a clip of each coordinate) against circles in tilted planes: the distance by sampling
+    the circle at 200 000 points, for several at once."""
+    rng = np.random.default_rng(5)
+    k = 8
+    x0, z0 = rng.uniform(-50, 50, k), rng.uniform(-50, 50, k)
+    wx, wz = rng.uniform(5, 30, k), rng.uniform(20, 80, k)
+    qx = np.stack([x0, x0, x0 - wx, x0 - wx], axis=1)  # the layout's order: counter-clockwise
+    qz = np.stack([z0, z0 + wz, z0 + wz, z0], axis=1)
+    half = rng.uniform(1, 5, k)
+    n = np.stack([rng.uniform(-0.3, 0.3, k), np.ones(k), rng.uniform(-0.3, 0.3, k)], axis=1)
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    c = np.stack([rng.uniform(-40, 40, k), rng.uniform(8, 30, k), rng.uniform(-40, 40, k)], axis=1)
+    r = rng.uniform(60, 150, k)
+    dist, p, q = cf._prism_circle_distance(qx, qz, half, c, n, r)
+    psi = np.linspace(0, 2 * np.pi, 200_000, endpoint=False)
+    for i in range(k):
+        e1 = np.cross(n[i], [1.0, 0.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(n[i], e1)
+        pts = c[i] + r[i] * (np.cos(psi)[:, None] * e1 + np.sin(psi)[:, None] * e2)
+        box = np.stack([np.clip(pts[:, 0], x0[i] - wx[i], x0[i]), np.clip(pts[:, 1], -half[i], half[i]),
+                        np.clip(pts[:, 2], z0[i], z0[i] + wz[i])], axis=1)
+        brute = np.linalg.norm(pts - box, axis=1).min()
+        assert dist[i] == pytest.approx(brute, abs=1e-4), i
+        assert np.linalg.norm(q[i] - c[i]) == pytest.approx(r[i], abs=1e-9)  # q on the circle
+        assert abs(np.dot(q[i] - c[i], n[i])) < 1e-9
+        assert x0[i] - wx[i] - 1e-9 <= p[i][0] <= x0[i] + 1e-9 and abs(p[i][1]) <= half[i] + 1e-9  # p in the box
+        assert z0[i] - 1e-9 <= p[i][2] <= z0[i] + wz[i] + 1e-9
