@@ -335,3 +335,17 @@ def test_prism_circle_distance_against_a_densely_sampled_circle_and_a_box():
         assert abs(np.dot(q[i] - c[i], n[i])) < 1e-9
         assert x0[i] - wx[i] - 1e-9 <= p[i][0] <= x0[i] + 1e-9 and abs(p[i][1]) <= half[i] + 1e-9  # p in the box
         assert z0[i] - 1e-9 <= p[i][2] <= z0[i] + wz[i] + 1e-9
+
+
+def test_an_interference_is_bounded_above_by_zero_even_with_no_corner_in_the_disk():
+    """INTERFERENCE means a point of the prism lies inside the plate, so the exact clearance (minus a
+    depth) is at most 0, whether or not a corner of the prism lies over the face past the inner face
+    (the bound is then 0 itself). The buildable designs of this sample hold such a design."""
+    da = _random_buildable(20000, 1)
+    res = cf.seed_baffle_clearance(da)
+    hit = res.method == cf.INTERFERENCE
+    assert hit.sum() >= 10
+    assert (res.upper[hit] <= 0).all()
+    assert (res.lower[hit] == -np.inf).all()
+    assert (res.upper[hit] == 0).any()  # the case: no corner of the prism past the face over the disk
+    assert (res.lower <= res.upper).all()
