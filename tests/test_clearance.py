@@ -170,3 +170,119 @@ def test_a_failed_occt_operation_is_an_error_that_says_which(monkeypatch):
     monkeypatch.setattr(OCP.BRepAlgoAPI, "BRepAlgoAPI_Common", NotDone)
     with pytest.raises(RuntimeError, match=r"^OCCT could not compute the common part$"):
         common(cube(0, 0, 0), cube(5, 0, 0))
+
+
+# --- what the mutation run of 2026-12-15 found unchecked (docs/mutation.md) ---------------------------
+
+def test_face_to_face_contact_gives_both_points_on_the_shared_face():
+    # a: x in [0, 10]; b: x in [10, 20], y and z in [3, 13]: they share the face x = 10, y, z in [3, 10]
+    pc = measure_pair("a", cube(0, 0, 0), "b", cube(10, 3, 3))
+    assert pc.state == "contact" and pc.depth == 0
+    for p in (pc.point_a, pc.point_b):
+        assert len(p) == 3 and p[0] == pytest.approx(10, abs=EXACT)
+        assert 3 - EXACT <= p[1] <= 10 + EXACT and 3 - EXACT <= p[2] <= 10 + EXACT
+    assert np.linalg.norm(np.subtract(pc.point_a, pc.point_b)) == pytest.approx(0, abs=EXACT)
+
+
+def test_an_overlap_at_the_noise_volume_is_contact_with_that_volume_and_no_depth():
+    # a slab 1 x 1 x 1e-6 mm wholly inside a 10 mm box: the common part is the slab, 1e-6 mm^3 (exactly the
+    # noise volume: not interference, as PairClearance.interferes reads it), so no depth is computed and the
+    # record keeps the distance's points (0 apart, on the slab) and the volume
+    slab = cq.Solid.makeBox(1, 1, 1e-6)
+    big = cq.Solid.makeBox(10, 10, 10, cq.Vector(-5, -5, -5))
+    pc = measure_pair("slab", slab, "big", big)
+    assert pc.overlap_volume == pytest.approx(1e-6, rel=1e-9) and not pc.interferes
+    assert pc.depth == 0 and pc.state == "contact" and pc.clearance == pytest.approx(0, abs=EXACT)
+    pa, pb = np.array(pc.point_a), np.array(pc.point_b)
+    assert pa.shape == pb.shape == (3,) and np.linalg.norm(pa - pb) == pytest.approx(0, abs=EXACT)
+    assert all(-EXACT <= x <= 1 + EXACT for x in pa[:2]) and -EXACT <= pa[2] <= 1e-6 + EXACT
+
+
+def test_a_tiny_overlap_below_the_noise_volume_keeps_its_volume():
+    # corners overlapping in a 0.001 x 0.001 x 0.1 mm box: 1e-7 mm^3, below the noise volume
+    a, b = cube(0, 0, 0), cube(10 - 0.001, 10 - 0.001, 10 - 0.1)
+    pc = measure_pair("a", a, "b", b)
+    assert pc.overlap_volume == pytest.approx(1e-7, rel=1e-6)
+    assert not pc.interferes and pc.state == "contact" and pc.depth == 0
+    assert len(pc.point_a) == len(pc.point_b) == 3
+
+
+def test_solids_apart_are_not_intersected(monkeypatch):
+    # the common part is computed only when the solids touch (within the default contact of 1e-6 mm)
+    import opener_cad.rules.clearance as clearance
+
+    calls = []
+    real = clearance.common
+
+    def counted(a, b):
+        calls.append(1)
+        return real(a, b)
+
+    monkeypatch.setattr(clearance, "common", counted)
+    pc = clearance.measure_pair("a", cube(0, 0, 0), "b", cube(10.5, 0, 0))
+    assert pc.distance == pytest.approx(0.5, abs=EXACT) and calls == []
+    pc = clearance.measure_pair("a", cube(0, 0, 0), "b", cube(10, 0, 0))  # touching: intersected
+    assert pc.state == "contact" and calls == [1]
+
+
+def test_distance_asks_occt_for_its_threads(monkeypatch):
+    import OCP.BRepExtrema
+
+    made = []
+    real = OCP.BRepExtrema.BRepExtrema_DistShapeShape
+
+    def make(*args):
+        made.append(real(*args))
+        return made[-1]
+
+    monkeypatch.setattr(OCP.BRepExtrema, "BRepExtrema_DistShapeShape", make)
+    d, _ = distance(cube(0, 0, 0), cube(12, 0, 0))
+    assert d == pytest.approx(2, abs=EXACT)
+    assert len(made) == 1 and made[0].IsMultiThread() is True
+
+
+def test_a_distance_without_solution_points_gives_nan_points(monkeypatch):
+    # OCCT may report a distance with no solution: the record then has NaN points, three coordinates each
+    import opener_cad.rules.clearance as clearance
+
+    monkeypatch.setattr(clearance, "distance", lambda a, b: (distance(a, b)[0], []))
+    pc = clearance.measure_pair("a", cube(0, 0, 0), "b", cube(13, 0, 0))
+    assert pc.distance == pytest.approx(3, abs=EXACT) and pc.state == "clear" and pc.points == ()
+    for p in (pc.point_a, pc.point_b):
+        assert len(p) == 3 and all(np.isnan(p))
+
+
+def test_overlap_depth_of_an_empty_overlap_is_zero_with_nan_points():
+    a, b = cube(0, 0, 0), cube(10, 0, 0)  # face to face: the common part is empty
+    overlap, volume = common(a, b)
+    assert volume == pytest.approx(0, abs=1e-9)
+    depth, deep, near = overlap_depth(overlap, a, b)
+    assert depth == 0
+    for p in (deep, near):
+        assert len(p) == 3 and all(np.isnan(p))
+
+
+def test_a_part_behind_the_face_gives_a_nan_point_of_three_coordinates():
+    block = cq.Solid.makeBox(10, 10, 5, cq.Vector(0, 0, -7))
+    depth, point = depth_past_inner_face(block, FACE)
+    assert depth == 0 and len(point) == 3 and all(np.isnan(point))
+
+
+def test_an_interference_record_has_distance_zero_and_its_solution_points():
+    a, b = cube(0, 0, 0), cube(8, 8, 8)  # overlapping: the smallest distance is 0, attained where they meet
+    pc = measure_pair("a", a, "b", b)
+    assert pc.interferes and pc.distance == 0
+    assert isinstance(pc.points, tuple) and len(pc.points) >= 1
+    for pa, pb in pc.points:
+        assert len(pa) == len(pb) == 3 and np.linalg.norm(np.subtract(pa, pb)) == pytest.approx(0, abs=EXACT)
+
+
+def test_the_face_depth_point_is_the_foot_on_the_inner_face():
+    # the block of the test above pushed 10 mm past the face z = 0: the nearest point is the deepest
+    # point's foot on that face, straight back along the normal
+    block = cq.Solid.makeBox(20, 20, 15, cq.Vector(10, -10, -5))
+    pc = measure_pair("block", block, "plate", plate(), inner_face=FACE)
+    deep, near = np.array(pc.point_a), np.array(pc.point_b)
+    assert deep[2] == pytest.approx(10, abs=EXACT) and 10 - EXACT <= deep[0] <= 30 + EXACT
+    assert near == pytest.approx(deep - np.array([0, 0, 10]), abs=EXACT)
+    assert pc.distance == 0
