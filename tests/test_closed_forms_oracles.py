@@ -349,3 +349,35 @@ def test_an_interference_is_bounded_above_by_zero_even_with_no_corner_in_the_dis
     assert (res.lower[hit] == -np.inf).all()
     assert (res.upper[hit] == 0).any()  # the case: no corner of the prism past the face over the disk
     assert (res.lower <= res.upper).all()
+
+
+def test_a_prism_reaching_into_the_plate_or_its_bevel_is_found_as_interference():
+    """Brute force: points of the prism's edges across its thickness (each outline corner, y from -T/2
+    to +T/2, 401 points) inside the plate at least eps = min(e, t)/2 past the inner face, the plate
+    being bore to rim to a depth e, then the bevel's straight line from radius R at depth e to R - w at
+    depth t (the hull of frame.plate_circles). Where such a point exists the clearance is never CORNER
+    or RIM, and INTERFERENCE nearly always: the closed form walks each corner to eps past the face
+    only, so a prism that reaches the plate only deeper may stay UNKNOWN (2 of 331 designs of another
+    sample of 3000). In-range designs, some refused by the layout: they reach the bevel more often."""
+    from opener_cad.layout import flange_bottom_z, seed_baffle_corners
+
+    rng = np.random.default_rng(1)
+    da = design_arrays({p.key: rng.uniform(p.low, p.high, 20000)[:600] for p in PARAMETERS})
+    f = frame_arrays(da)
+    pts = seed_baffle_corners(da, f.axle[0], flange_bottom_z(da, f.top_z))
+    half = da.seed_baffle_thickness / 2
+    R, rb = da.disk_diameter / 2, da.bore_diameter / 2
+    e, t, w = da.disk_edge_thickness, da.disk_thickness, da.disk_bevel_width
+    eps = np.minimum(e, t) / 2
+    y = np.linspace(-1, 1, 401)[:, None] * half
+    found = np.zeros(len(R), bool)
+    for x, z in pts:
+        rel = [np.broadcast_to(x, y.shape) - f.centre[0], y - f.centre[1], np.broadcast_to(z, y.shape) - f.centre[2]]
+        depth = sum(r_ * n_ for r_, n_ in zip(rel, f.normal))  # past the inner face, into the body
+        rho = np.sqrt(sum((r_ - depth * n_) ** 2 for r_, n_ in zip(rel, f.normal)))
+        rim = np.where(depth <= e, R, R - w * (depth - e) / np.maximum(t - e, 1e-300))
+        found |= ((depth >= eps) & (depth <= t) & (rho >= rb) & (rho <= rim)).any(axis=0)
+    method = cf.seed_baffle_clearance(da).method[found]
+    assert found.sum() >= 50
+    assert not np.isin(method, (cf.CORNER, cf.RIM)).any()
+    assert (method == cf.INTERFERENCE).mean() >= 0.97
