@@ -189,3 +189,99 @@ def test_the_optimum_of_one_goal_is_the_models_maximum_by_hand():
     assert s.coded == pytest.approx(tuple(best[0]), abs=1e-6)
     assert s.predictions[y2.response] == pytest.approx(best[1], abs=1e-9)
     assert s.desirability == pytest.approx((best[1] - goal.low) / (goal.high - goal.low), rel=1e-9)
+
+
+# Made-up responses in closed form (not fitted: their optimum and d = 1 region are known exactly), on the
+# paper's three factors. A stand-in for a ResponseFit: a response name, the factors and predict(coded).
+class _ClosedForm:
+    def __init__(self, response, factors, fun):
+        self.response, self.factors, self._fun = response, factors, fun
+
+    def predict(self, coded):
+        X = np.atleast_2d(np.asarray(coded, dtype=float))
+        return self._fun(X[:, 0], X[:, 1], X[:, 2])
+
+
+def _bowl(factors):
+    """y = 10 - (x1-0.3)^2 - (x2+0.2)^2 - (x3-0.1)^2: maximal (10) at (0.3, -0.2, 0.1); with the goal
+    max, low 5, high 9.9 d = 1 exactly on the ball of radius sqrt(0.1) about that point."""
+    return _ClosedForm("bowl", factors, lambda a, b, c: 10 - (a - 0.3) ** 2 - (b + 0.2) ** 2 - (c - 0.1) ** 2)
+
+
+def test_the_region_of_a_ball_by_hand_without_warnings():
+    import warnings
+
+    factors = fits()[0].factors
+    goal = Goal("bowl", "max", 5.0, 9.9)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no start outside the box, no unknown solver option
+        opt = optimize([_bowl(factors)], [goal], starts=12, seed=1)
+    assert opt.region is not None and opt.solutions[0].desirability == 1.0
+    centre, radius = np.array([0.3, -0.2, 0.1]), math.sqrt(0.1)
+    for f, c in zip(factors, centre):
+        lo, hi = opt.region.bounds[f.key]
+        assert f.coded(lo) == pytest.approx(c - radius, abs=1e-6)
+        assert f.coded(hi) == pytest.approx(c + radius, abs=1e-6)
+    # the deepest point (largest margin (y - 9.9) / 4.9) is the bowl's top
+    assert opt.best.coded == pytest.approx(tuple(centre), abs=1e-6)
+    assert opt.best.predictions["bowl"] == pytest.approx(10.0, abs=1e-11)
+
+
+def test_the_optimum_of_a_slanted_valley_on_the_boxs_face_by_hand():
+    # y = -(x1-1.5)^2 - 10 (x2-x1+0.5)^2: unconstrained maximum at (1.5, 1.0), outside the box; in the box
+    # x1 <= 1 and the valley floor x2 = x1 - 0.5 gives the maximum -0.25 at (1, 0.5) (any x3).
+    # Clipping the free maximum onto the box would give (1, 1) and y = -2.75 instead.
+    factors = fits()[0].factors
+    valley = _ClosedForm("valley", factors, lambda a, b, c: -(a - 1.5) ** 2 - 10 * (b - a + 0.5) ** 2 + 0 * c)
+    goal = Goal("valley", "max", -20.0, 0.0)
+    opt = optimize([valley], [goal], starts=8, seed=0)
+    s = opt.solutions[0]
+    assert opt.region is None
+    assert s.coded[:2] == pytest.approx((1.0, 0.5), abs=1e-5)
+    assert s.predictions["valley"] == pytest.approx(-0.25, abs=1e-8)
+    assert s.desirability == pytest.approx((-0.25 + 20) / 20, abs=1e-9)
+
+
+def test_region_bounds_of_a_band_cut_by_the_box_by_hand():
+    # y = (x2 - 2 x1 - 0.5)^2, goal min with low 0.01: d = 1 on the band |x2 - 2 x1 - 0.5| <= 0.1. Its
+    # largest x1 in the box is where the band's lower edge x2 = 2 x1 + 0.4 meets x2 = 1: x1 = 0.3; its
+    # smallest where the upper edge x2 = 2 x1 + 0.6 meets x2 = -1: x1 = -0.8. Beyond the box the band
+    # runs on without end.
+    factors = fits()[0].factors
+    band = _ClosedForm("band", factors, lambda a, b, c: (b - 2 * a - 0.5) ** 2 + 0 * c)
+    goal = Goal("band", "min", 0.01, 1.0)
+    opt = optimize([band], [goal], starts=6, seed=0)
+    assert opt.region is not None
+    f1, f2 = factors[0], factors[1]
+    lo, hi = opt.region.bounds[f1.key]
+    assert (f1.coded(lo), f1.coded(hi)) == pytest.approx((-0.8, 0.3), abs=1e-6)
+    lo, hi = opt.region.bounds[f2.key]
+    assert (f2.coded(lo), f2.coded(hi)) == pytest.approx((-1.0, 1.0), abs=1e-6)
+
+
+def test_importance_as_an_exact_fraction_weights_the_geometric_mean():
+    # importance 3 given as a Fraction (it is in 1..5): D = (d1^3 d2^1)^(1/4) all the same
+    from fractions import Fraction
+
+    factors = fits()[0].factors
+    lin1 = _ClosedForm("a", factors, lambda a, b, c: a)
+    lin2 = _ClosedForm("b", factors, lambda a, b, c: b)
+    goals = [Goal("a", "max", -1.0, 1.0, importance=Fraction(3)), Goal("b", "max", -1.0, 1.0, importance=1)]
+    point = [f.actual(v) for f, v in zip(factors, (0.0, 0.5, 0.0))]
+    s = desirability_at([lin1, lin2], goals, point)
+    d1, d2 = 0.5, 0.75
+    assert s.desirability == pytest.approx((d1 ** 3 * d2) ** 0.25, rel=1e-12)
+
+
+def test_desirability_exactly_at_the_threshold_counts_as_one():
+    # y = (1 - 1e-12) x1, goal max with low 0, high 1: the best d is 1 - 1e-12 at x1 = 1 exactly (a face of
+    # the box), the rounding allowance from which D counts as 1 (module doc), so a region is reported
+    from opener_cad.doe import desirability
+
+    t = 1.0 - 1e-12
+    assert desirability.ONE == t and math.exp(math.log(t)) == t  # D = d exactly, no rounding
+    factors = fits()[0].factors
+    ramp = _ClosedForm("ramp", factors, lambda a, b, c: t * a + 0 * b * c)
+    opt = optimize([ramp], [Goal("ramp", "max", 0.0, 1.0)], starts=4, seed=0)
+    assert opt.solutions[0].coded[0] == 1.0 and opt.solutions[0].desirability == t
+    assert opt.region is not None
