@@ -252,8 +252,9 @@ def test_the_study_s_run_id_reaches_dem_run(study):
     from opener_cad.doe.simulate import dem_run_command
 
     st = open_study(study)
-    argv = dem_run_command(["--bin", "tiny"], "r7").argv(st.runs[0], st, 2, "r7")
-    assert argv[-8:] == ["run", str(study / "run_01"), "--np", "2", "--run-id", "r7", "--bin", "tiny"]
+    argv = dem_run_command(["--bin", "tiny"], "r7").argv(st.runs[0], st, 2, "r7", 10009)
+    assert argv[-10:] == ["run", str(study / "run_01"), "--np", "2", "--seed", "10009", "--run-id", "r7",
+                          "--bin", "tiny"]
     assert "--run-id" not in dem_run_command(["--bin", "tiny"]).argv(st.runs[0], st, 2, None)
     with pytest.raises(DoeError, match="--run-id: give it once"):
         dem_run_command(["--run-id", "x"], "r7")
@@ -261,9 +262,9 @@ def test_the_study_s_run_id_reaches_dem_run(study):
 
 def test_run_command_fills_the_placeholders(study):
     st = open_study(study)
-    cmd = RunCommand.parse("x {run_dir} {run} --np={np} {study}/{run_id} '{{literal}}'")
-    assert cmd.argv(st.runs[6], st, 3, "r9") == ["x", str(study / "run_07"), "run_07", "--np=3",
-                                                 f"{study}/r9", "{literal}"]
+    cmd = RunCommand.parse("x {run_dir} {run} --np={np} {study}/{run_id} '{{literal}}' {seed}")
+    assert cmd.argv(st.runs[6], st, 3, "r9", 10037) == ["x", str(study / "run_07"), "run_07", "--np=3",
+                                                        f"{study}/r9", "{literal}", "10037"]
 
 
 def _start(study, *extra):
@@ -315,3 +316,45 @@ def test_sigterm_stops_the_running_commands_and_keeps_the_finished_runs(study):
     wait_for(lambda: not pid_alive(child), timeout=15, what="run 2's command to end")
     assert table(study)[2]["Y1_resistance_N"] == ""
     assert json.loads((study / "scripted_calls.txt").read_text().splitlines()[0])["run"] in ("run_01", "run_02")
+
+
+# ------------------------------------------------------------------ the beds of the replicates
+#: The primes that follow 10007 (LIGGGHTS takes a prime above 10000 as its seed).
+PRIMES_AFTER_10007 = [10009, 10037, 10039, 10061, 10067, 10069]
+
+
+def centre_runs(study) -> list[int]:
+    """The runs whose coded levels are all 0, read from the run table with the csv module."""
+    rows = table(study)
+    return [n for n, row in sorted(rows.items()) if all(float(v) == 0 for k, v in row.items() if k.endswith("_coded"))]
+
+
+def test_every_design_runs_on_one_bed_and_each_repeated_centre_point_on_a_bed_of_its_own(study):
+    """Table 3's centre runs are 3, 8, 9, 10 and 14: the first on the study's bed, the 2nd to 5th on the next
+    primes; the 12 other designs (each one once) all on the study's bed, so their differences are paired."""
+    from opener_cad.doe.simulate import bed_seeds
+
+    assert centre_runs(study) == [3, 8, 9, 10, 14]
+    seeds = bed_seeds(open_study(study))
+    assert [seeds[n] for n in (3, 8, 9, 10, 14)] == [10007] + PRIMES_AFTER_10007[:4]
+    assert {seeds[n] for n in range(1, 18) if n not in (3, 8, 9, 10, 14)} == {10007}
+    other = bed_seeds(open_study(study), 10009)
+    assert [other[n] for n in (3, 8, 9, 10, 14)] == PRIMES_AFTER_10007[:5]
+    assert other[1] == 10009
+
+
+def test_a_run_s_seed_does_not_depend_on_which_runs_are_simulated(study):
+    """--runs 9,14 alone: run 9 still gets the 3rd centre point's seed, run 14 the 5th; the seed reaches the command."""
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--runs", "9,14", "--command",
+                            scripted_command() + " --seed {seed}"])
+    assert r.exit_code == 0, r.stderr
+    got = {c["run"]: c["args"][c["args"].index("--seed") + 1] for c in calls(study)}
+    assert got == {"run_09": "10037", "run_14": "10061"}
+
+
+def test_the_study_s_seed_is_checked_and_dem_run_s_own_is_refused(study):
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--seed", "10008", "--command", scripted_command()])
+    one_line_error(r, "seed", "10008", "prime number above 10000", "10009")
+    assert calls(study) == []
+    r = runner.invoke(app, ["doe", "simulate", str(study), "--", "--seed", "10009"])
+    one_line_error(r, "--seed: give it to 'doe simulate'")

@@ -74,8 +74,9 @@ def test_the_array_holds_the_unfinished_runs_only_with_the_options_asked(study):
     assert opts == ["--job-name=opener-cad-study", "--partition=compute", "--account=agri42",
                     "--array=1,3-4,7-17%3", "--ntasks=4", "--cpus-per-task=2", "--time=2:00:00",
                     "--mem=8G", "--qos=short", f"--output={study}/logs/run_%2a.slurm-%A.out"]
-    cases = re.findall(r"^    (\d+)\) run=(\S+) ;;$", script, re.M)
-    assert cases == [(str(n), f"run_{n:02d}") for n in (1, 3, 4, *range(7, 18))]
+    cases = re.findall(r"^    (\d+)\) run=(\S+) seed=(\d+) ;;$", script, re.M)
+    centre_seeds = {3: 10007, 8: 10009, 9: 10037, 10: 10039, 14: 10061}  # the next primes (test_doe_simulate)
+    assert cases == [(str(n), f"run_{n:02d}", str(centre_seeds.get(n, 10007))) for n in (1, 3, 4, *range(7, 18))]
     assert script.startswith("#!/bin/bash\n")
     assert "export OPENER_CAD_MPI_LAUNCHER=srun" in script  # the default launcher
     # the finished runs went into the table on the way
@@ -140,7 +141,8 @@ def test_the_default_command_is_dem_run_on_the_run_folder(study):
     text = array_script(st, st.select([2]), dem_run_command(["--soil", "soils/clay.toml"]), SlurmOptions())
     exec_line = text.rstrip().splitlines()[-1]
     assert re.fullmatch(r'exec \S*opener-cad(?: -m opener_cad\.cli)? dem run "\$\{run_dir\}" --np '
-                        r'"\$\{np\}" --soil soils/clay\.toml', exec_line), exec_line
+                        r'"\$\{np\}" --seed "\$\{seed\}" --soil soils/clay\.toml', exec_line), exec_line
+    assert re.search(r"^    2\) run=run_02 seed=10007 ;;$", text, re.M), text  # run 2 is no repeat: the study's bed
     # the collect job calls the same opener-cad
     assert collect_script(st, SlurmOptions(), run_id="r7").rstrip().endswith(f"doe collect {study} --run-id r7")
 

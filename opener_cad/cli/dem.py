@@ -9,6 +9,7 @@ from typing import Annotated, Optional
 import typer
 from typer.core import TyperGroup
 
+from ..dem.seeds import DEFAULT_SEED
 from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, SoilOption, UnitsOption,
                      build_into_folder, fail, positive_length, run_guarded)
 
@@ -284,7 +285,7 @@ def run_command(
     scale: ScaleOption = None,
     particle_diameter: DiameterOption = None,
     np_: NpOption = None,
-    seed: SeedOption = 10007,
+    seed: SeedOption = DEFAULT_SEED,
     steps: StepsOption = None,
     dump: Annotated[bool, typer.Option("--dump", help=f"VTK dumps of the particles (and STL snapshots of the "
                                        f"opener) every {DUMP_INTERVAL_S:g} s, in DIR/dem/<run-id>/post/")] = False,
@@ -362,7 +363,7 @@ def calibrate_command(
     scale: ScaleOption = None,
     particle_diameter: DiameterOption = None,
     np_: NpOption = None,
-    seed: SeedOption = 10007,
+    seed: SeedOption = DEFAULT_SEED,
     steps: StepsOption = None,
     beds: BedsOption = None,
     force: ForceOption = False,

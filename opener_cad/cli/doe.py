@@ -16,6 +16,7 @@ from typing import Annotated, List, Optional
 
 import typer
 
+from ..dem.seeds import DEFAULT_SEED
 from .common import (CommandGroup, ForceOption, FormatOption, SoilOption, check_format, fail, positive_length,
                      run_guarded)
 from .review import review_summary
@@ -360,9 +361,12 @@ def simulate_command(
     soil: SoilOption = None,
     runs: RunsOption = None,
     run_id: RunIdOption = None,
+    seed: Annotated[int, typer.Option(
+        "--seed", help="seed of the study's bed, a prime above 10000: every design runs on it; each repeat "
+        "of a point (the 2nd, 3rd... centre run) gets a bed of its own, seeded by the next primes")] = DEFAULT_SEED,
     command: Annotated[Optional[str], typer.Option(
-        "--command", help="per-run command instead of 'opener-cad dem run {run_dir} --np {np}'; "
-        "placeholders {run_dir} {run} {study} {np} {run_id}", show_default=False)] = None,
+        "--command", help="per-run command instead of 'opener-cad dem run {run_dir} --np {np} --seed {seed}'; "
+        "placeholders {run_dir} {run} {study} {np} {run_id} {seed}", show_default=False)] = None,
     cpus_per_task: Annotated[int, typer.Option("--cpus-per-task", help="slurm: CPUs per MPI process",
                                                rich_help_panel="Slurm")] = 1,
     time: Annotated[Optional[str], typer.Option(
@@ -388,7 +392,7 @@ def simulate_command(
 
     A run is finished when run_NN/dem/<run-id>/result.json exists; finished runs are
     skipped, and the table gets each result as its run ends. DEM options after '--'
-    go to every 'dem run' (e.g. -- --steps 20000 --seed 3).
+    go to every 'dem run' (e.g. -- --steps 20000 --bin tiny).
     """
     if executor not in ("local", "slurm"):
         fail(f"--executor = {executor}: allowed are local, slurm")
@@ -403,8 +407,10 @@ def simulate_command(
 
     def prepare():
         from ..doe.collect import open_study, parse_runs
-        from ..doe.simulate import RunCommand, dem_run_command, literal, pending, unbuilt
+        from ..dem.seeds import check_seed
+        from ..doe.simulate import RunCommand, bed_seeds, dem_run_command, literal, pending, unbuilt
 
+        check_seed(seed)
         st = open_study(study)
         selected = st.select(parse_runs(runs) if runs is not None else None)
         if command is not None:
@@ -423,24 +429,24 @@ def simulate_command(
                                "(report.json): build them first with 'opener-cad doe bbd --out "
                                f"{study}' and the options that made the study (it resumes and builds "
                                "only what is missing)")
-        return st, selected, cmd, todo
+        return st, selected, cmd, todo, bed_seeds(st, seed)
 
-    st, selected, cmd, todo = run_guarded(prepare)
+    st, selected, cmd, todo, seeds = run_guarded(prepare)
     if executor == "local":
-        _simulate_local(st, selected, cmd, todo, jobs, np, run_id)
+        _simulate_local(st, selected, cmd, todo, jobs, np, run_id, seeds)
     else:
         _simulate_slurm(st, selected, cmd, todo, jobs, np, run_id, cpus_per_task, time, partition, account,
-                        job_name, launcher, tuple(sbatch_option or ()), no_submit)
+                        job_name, launcher, tuple(sbatch_option or ()), no_submit, seeds)
 
 
-def _simulate_local(st, selected, cmd, todo, jobs, np, run_id) -> None:
+def _simulate_local(st, selected, cmd, todo, jobs, np, run_id, seeds) -> None:
     from ..doe.simulate import CommandRunner, simulate
 
     jobs = 1 if jobs is None else jobs
     if jobs < 1:
         fail(f"--jobs {jobs}: at least 1 run at a time")
     np = max(1, _cores() // jobs) if np is None else np
-    runner = run_guarded(CommandRunner, st, cmd, np=np, run_id=run_id)
+    runner = run_guarded(CommandRunner, st, cmd, np=np, run_id=run_id, seeds=seeds)
     typer.echo(f"{st.path}: {_plural(len(selected), 'run')}, {len(selected) - len(todo)} finished before, "
                f"{len(todo)} to simulate, {jobs} at a time, {np} MPI process(es) each")
 
@@ -472,7 +478,7 @@ def _simulate_local(st, selected, cmd, todo, jobs, np, run_id) -> None:
 
 
 def _simulate_slurm(st, selected, cmd, todo, jobs, np, run_id, cpus_per_task, time, partition, account,
-                    job_name, launcher, sbatch_options, no_submit) -> None:
+                    job_name, launcher, sbatch_options, no_submit, seeds) -> None:
     from ..doe import slurm
     from ..doe.collect import collect, format_runs
 
@@ -492,7 +498,7 @@ def _simulate_slurm(st, selected, cmd, todo, jobs, np, run_id, cpus_per_task, ti
     if not submit:
         typer.echo(f"nothing to submit; results in {st.table}")
         return
-    scripts = run_guarded(slurm.write_scripts, st, submit, cmd, options, run_id)
+    scripts = run_guarded(slurm.write_scripts, st, submit, cmd, options, run_id, seeds=seeds)
     typer.echo(f"wrote {scripts.array} (array {slurm.array_spec([r.number for r in submit], jobs)}, "
                f"{options.ntasks} task(s) each, launcher {launcher}) and {scripts.collect}")
     if no_submit:

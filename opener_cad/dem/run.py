@@ -35,6 +35,7 @@ import numpy as np
 
 from ..errors import EngineError, ParameterError
 from . import analysis, decks, engine, particles, passdeck
+from .seeds import DEFAULT_SEED, check_seed
 from .soilbin import SoilBin, check_fits
 from .soilmodel import DemSoil
 
@@ -42,7 +43,6 @@ SCHEMA = "opener-cad/dem-result/1"
 RESULT_FILE = "result.json"
 DECK_FILE = "in.pass"
 LOG_FILE = "log.liggghts"
-DEFAULT_SEED = 10007
 DEFAULT_BEDS = Path("outputs") / "dem-beds"
 BED_RECIPE = 1  # raise when the bed recipe changes in a way the deck text does not show
 
@@ -63,9 +63,7 @@ class RunOptions:
     beds_dir: Path = DEFAULT_BEDS
 
     def __post_init__(self):
-        if not (10000 < self.seed < 2 ** 31 and _is_prime(self.seed)):  # LIGGGHTS' rule for its random seeds
-            raise ParameterError("seed", self.seed, "must be a prime number above 10000 (LIGGGHTS' rule), e.g. "
-                                 f"{_next_prime(max(self.seed, 10001))}")
+        check_seed(self.seed)
         if self.np < 1:
             raise ParameterError("np", self.np, "must be at least 1 process")
         if self.steps is not None and self.steps < 1:
@@ -74,16 +72,6 @@ class RunOptions:
             raise ParameterError("dump", self.dump_every, "must be 0 (no dumps) or a number of steps")
         if self.run_id is not None and (not self.run_id or "/" in self.run_id or self.run_id.startswith(".")):
             raise ParameterError("run_id", self.run_id, "must be a plain folder name (no '/', not starting with '.')")
-
-
-def _is_prime(n: int) -> bool:
-    return n > 1 and all(n % k for k in range(2, int(n ** 0.5) + 1))
-
-
-def _next_prime(n: int) -> int:
-    while not _is_prime(n):
-        n += 1
-    return n
 
 
 def procs_for(np_: int) -> str | None:

@@ -41,11 +41,13 @@ _PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
 @dataclass(frozen=True)
 class StudyRun:
-    """One run of a study: its number in run order and its folder."""
+    """One run of a study: its number in run order, its folder and its factor setting (the cells of
+    the run table's coded columns, ``*_coded``: equal for the replicates of one point)."""
 
     number: int
     folder: str
     path: Path  # absolute
+    setting: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -106,6 +108,7 @@ def open_study(path: str | Path) -> Study:
         if column not in header:
             raise NotAStudyError(given, f"{RUN_TABLE} has no column {column!r}")
     i_run, i_folder = header.index("run"), header.index("folder")
+    i_coded = [i for i, h in enumerate(header) if h.endswith("_coded")]
     runs: list[StudyRun] = []
     for line, row in rows:
         try:
@@ -119,11 +122,19 @@ def open_study(path: str | Path) -> Study:
                                  "folder name")
         if any(r.number == number for r in runs):
             raise NotAStudyError(given, f"{RUN_TABLE} line {line}: run {number} appears twice")
-        runs.append(StudyRun(number, name, folder / name))
+        runs.append(StudyRun(number, name, folder / name, tuple(_coded(row[i]) for i in i_coded)))
     if len(runs) != len(plan["order"]):
         raise NotAStudyError(given, f"{RUN_TABLE} has {len(runs)} runs, the plan in {PLAN_FILE} "
                              f"{len(plan['order'])}")
     return Study(folder, tuple(runs))
+
+
+def _coded(cell: str) -> str:
+    """A coded level as one text for every spelling of its number ('0', '0.0', ' -0')."""
+    try:
+        return repr(float(cell) + 0.0)
+    except ValueError:
+        return cell.strip()
 
 
 def _read_table(path: Path, given: str) -> tuple[list[str], list[tuple[int, list[str]]]]:

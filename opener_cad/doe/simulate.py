@@ -30,12 +30,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
+from ..dem.seeds import DEFAULT_SEED, primes_from
 from .collect import RunResult, Study, StudyRun, fill_table, find_result, read_result
 from .errors import DoeError, RunResultError
 
 #: Placeholders of a per-run command: the run's folder, its name, the study folder, the MPI
-#: process count and the run-id (empty when none is set).
-PLACEHOLDERS = ("run_dir", "run", "study", "np", "run_id")
+#: process count, the run-id (empty when none is set) and the seed of the run's bed
+#: (:func:`bed_seeds`).
+PLACEHOLDERS = ("run_dir", "run", "study", "np", "run_id", "seed")
 LOG_FOLDER = "logs"
 #: Seconds a stopped command gets between SIGTERM and SIGKILL.
 GRACE_SECONDS = 10.0
@@ -78,9 +80,9 @@ class RunCommand:
             raise DoeError(f"--command {text!r}: {exc}") from None
         return cls(tuple(words))
 
-    def argv(self, run: StudyRun, study: Study, np: int, run_id: str | None) -> list[str]:
+    def argv(self, run: StudyRun, study: Study, np: int, run_id: str | None, seed: int = DEFAULT_SEED) -> list[str]:
         values = {"run_dir": str(run.path), "run": run.folder, "study": str(study.path), "np": str(np),
-                  "run_id": run_id or ""}
+                  "run_id": run_id or "", "seed": str(seed)}
         return [word.format(**values) for word in self.words]
 
 
@@ -99,16 +101,38 @@ def template_fields(word: str, option: str = "--command") -> list[str]:
 
 
 def dem_run_command(extra_args: Sequence[str] = (), run_id: str | None = None) -> RunCommand:
-    """``opener-cad dem run {run_dir} --np {np}``, ``--run-id {run_id}`` when the study names one, and the
-    DEM options given (``--soil``, ``--bin``, ``--steps``...).
+    """``opener-cad dem run {run_dir} --np {np} --seed {seed}``, ``--run-id {run_id}`` when the study
+    names one, and the DEM options given (``--soil``, ``--bin``, ``--steps``...).
 
     ``dem run`` (issue 9) writes run_NN/dem/<run-id>/result.json; it needs the run's build.
     """
     if run_id is not None and "--run-id" in extra_args:
         raise DoeError("--run-id: give it once, before '--' (the study reads the results under it)")
-    return RunCommand(literal(opener_cad_argv()) + ("dem", "run", "{run_dir}", "--np", "{np}")
+    if any(a == "--seed" or a.startswith("--seed=") for a in extra_args):
+        raise DoeError("--seed: give it to 'doe simulate', before '--' (the study seeds the bed of each "
+                       "replicate of a point with a seed of its own)")
+    return RunCommand(literal(opener_cad_argv()) + ("dem", "run", "{run_dir}", "--np", "{np}", "--seed", "{seed}")
                       + (("--run-id", "{run_id}") if run_id is not None else ()) + literal(extra_args),
                       requires_build=True)
+
+
+def bed_seeds(study: Study, base: int = DEFAULT_SEED) -> dict[int, int]:
+    """The seed of each run's soil bed, by run number.
+
+    The first run of each factor setting gets ``base``, so every distinct design is simulated on
+    the same bed and their differences are paired; the k-th repeat of a setting (the 2nd, 3rd...
+    centre point) gets the k-th prime after ``base``, a bed of its own, so the replicates measure
+    the bed-to-bed scatter (the pure error of the fit) instead of repeating the first run exactly
+    (a DEM run on the same bed and process count is deterministic). Counted over the whole study
+    in run order, so a run's seed does not depend on which runs are simulated now.
+    """
+    seen: dict[tuple[str, ...], int] = {}
+    repeats = []
+    for run in study.runs:
+        repeats.append(seen.get(run.setting, 0))
+        seen[run.setting] = repeats[-1] + 1
+    primes = primes_from(base, max(repeats, default=0) + 1)
+    return {run.number: primes[k] for run, k in zip(study.runs, repeats)}
 
 
 def literal(words: Sequence[str]) -> tuple[str, ...]:
@@ -133,15 +157,17 @@ class CommandRunner:
     The command runs in the current folder (relative paths among its options mean what they
     mean to the person who started the study).
 
-    ``env`` is added to the environment of the command. :meth:`stop` ends every command
-    still running (SIGTERM, then SIGKILL after :data:`GRACE_SECONDS`).
+    ``env`` is added to the environment of the command; ``seeds`` (run number -> seed, see
+    :func:`bed_seeds`) fills ``{seed}``. :meth:`stop` ends every command still running (SIGTERM,
+    then SIGKILL after :data:`GRACE_SECONDS`).
     """
 
     def __init__(self, study: Study, command: RunCommand, np: int = 1, run_id: str | None = None,
-                 env: Mapping[str, str] | None = None):
+                 env: Mapping[str, str] | None = None, seeds: Mapping[int, int] | None = None):
         if isinstance(np, bool) or not isinstance(np, int) or np < 1:
             raise DoeError(f"--np {np}: at least 1 MPI process per run")
         self.study, self.command, self.np, self.run_id = study, command, np, run_id
+        self.seeds = bed_seeds(study) if seeds is None else dict(seeds)
         self.env = dict(env or {})
         self._live: set[subprocess.Popen] = set()
         self._lock = threading.Lock()
@@ -151,7 +177,7 @@ class CommandRunner:
         return self.study.path / LOG_FOLDER / f"{run.folder}.log"
 
     def __call__(self, run: StudyRun) -> None:
-        argv = self.command.argv(run, self.study, self.np, self.run_id)
+        argv = self.command.argv(run, self.study, self.np, self.run_id, self.seeds.get(run.number))
         from ..exporters.study_files import open_log
 
         log = self.log_path(run)

@@ -29,11 +29,11 @@ import string
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 from .collect import RESULT_FILE, Study, StudyRun, format_runs
 from .errors import DoeError, SchedulerError
-from .simulate import LOG_FOLDER, RunCommand, opener_cad_argv, template_fields
+from .simulate import LOG_FOLDER, RunCommand, bed_seeds, opener_cad_argv, template_fields
 
 SLURM_FOLDER = "slurm"
 ARRAY_SCRIPT = "array.sh"
@@ -47,7 +47,8 @@ COLLECT_TIME = "00:10:00"
 #: What a path may hold to go into an #SBATCH line unquoted (sbatch splits those lines on spaces).
 _SBATCH_SAFE = re.compile(r"[A-Za-z0-9_./+,:@=~-]+")
 #: Shell variables of the array task that the placeholders stand for.
-_TASK_VARS = {"run_dir": "run_dir", "run": "run", "study": "study", "np": "np", "run_id": "run_id"}
+_TASK_VARS = {"run_dir": "run_dir", "run": "run", "study": "study", "np": "np", "run_id": "run_id",
+              "seed": "seed"}
 
 
 @dataclass(frozen=True)
@@ -180,13 +181,16 @@ def _launcher_lines(launcher: str) -> list[str]:
 
 
 def array_script(study: Study, runs: Sequence[StudyRun], command: RunCommand, options: SlurmOptions,
-                 run_id: str | None = None, workdir: Path | None = None) -> str:
-    """The sbatch script: one array task per run in ``runs`` (the array index is the run number).
+                 run_id: str | None = None, workdir: Path | None = None,
+                 seeds: Mapping[int, int] | None = None) -> str:
+    """The sbatch script: one array task per run in ``runs`` (the array index is the run number);
+    ``seeds`` (run number -> the seed of its bed, default :func:`~.simulate.bed_seeds`) fills ``{seed}``.
 
     Each task works in ``workdir`` (default: the current folder, where ``doe simulate`` was
     called), so relative paths among the DEM options mean what they meant there.
     """
     path = _check_study_path(study)
+    seeds = bed_seeds(study) if seeds is None else seeds
     workdir = Path.cwd() if workdir is None else Path(workdir)
     if not runs:
         raise DoeError("no runs to submit")
@@ -218,7 +222,7 @@ def array_script(study: Study, runs: Sequence[StudyRun], command: RunCommand, op
         f"study={shlex.quote(path)}",
         'case "${SLURM_ARRAY_TASK_ID:?this script runs as a Slurm array task: submit it with sbatch}" in',
     ]
-    lines += [f"    {r.number}) run={shlex.quote(r.folder)} ;;" for r in runs]
+    lines += [f"    {r.number}) run={shlex.quote(r.folder)} seed={seeds.get(r.number, '')} ;;" for r in runs]
     lines += [
         '    *) echo "opener-cad: error: array index $SLURM_ARRAY_TASK_ID is no run of this script" >&2; exit 2 ;;',
         "esac",
@@ -272,11 +276,12 @@ class Scripts:
 
 
 def write_scripts(study: Study, runs: Sequence[StudyRun], command: RunCommand, options: SlurmOptions,
-                  run_id: str | None = None, workdir: Path | None = None) -> Scripts:
+                  run_id: str | None = None, workdir: Path | None = None,
+                  seeds: Mapping[int, int] | None = None) -> Scripts:
     """Write ``STUDY/slurm/array.sh`` and ``collect.sh`` (atomically) and the logs folder."""
     from ..exporters.study_files import write_scripts as write_executables
 
-    texts = {ARRAY_SCRIPT: array_script(study, runs, command, options, run_id, workdir),
+    texts = {ARRAY_SCRIPT: array_script(study, runs, command, options, run_id, workdir, seeds),
              COLLECT_SCRIPT: collect_script(study, options, run_id)}
     folder = study.path / SLURM_FOLDER
     write_executables(folder, texts, folders=[study.path / LOG_FOLDER])  # sbatch does not make --output's folder
