@@ -221,14 +221,15 @@ def report(study: Path, args, open_rows, pairs, costs, fits, opt, simulate_wall)
                  + f", under `nice -n {args.nice}` on {os.cpu_count()} cores shared with other work.")
     lines.append("")
     lines.append("| run | D (mm) | φ (°) | β (°) | Y1 open (N) | Y1 Table 3 (N) | Y2 open (%) | Y2 Table 3 (%) "
-                 "| Y1's SE (N) | Y1's window (s) | wall (s) |")
-    lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
+                 "| Y1's SE (N) | Y1's window (s) | bed's seed | wall (s) |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (o, p), c in zip(pairs, costs):
         lines.append(f"| {o['run']} | {float(o['D_mm']):g} | {float(o['phi_deg']):g} | {float(o['beta_deg']):g} "
                      f"| {fmt(number(o['Y1_resistance_N']))} | {fmt(number(p['Y1_resistance_N']))} "
                      f"| {fmt(number(o['Y2_stability_pct']), 2)} | {fmt(number(p['Y2_stability_pct']), 2)} "
                      f"| {fmt(c['y1_se']) if c else '–'} "
                      f"| {window_text(c)} "
+                     f"| {c['seed'] if c and c.get('seed') else '–'} "
                      f"| {fmt(c['wall_s'], 0) if c else '–'} |")
     lines.append("")
     walls = [c["wall_s"] for c in costs if c and c["wall_s"] is not None]
@@ -265,6 +266,8 @@ def report(study: Path, args, open_rows, pairs, costs, fits, opt, simulate_wall)
         return "\n".join(lines) + "\n"
     cmp = comparison(pairs)
     lines.append("")
+    lines += replicate_lines(pairs, costs, fits)
+    lines.append("")
     lines.append("| | open | Table 3 |")
     lines.append("|---|---|---|")
     for key, short, unit in RESPONSES:
@@ -298,6 +301,39 @@ def report(study: Path, args, open_rows, pairs, costs, fits, opt, simulate_wall)
                          f"predicted {s['predicted_r2']:.3f}, model p = {model['p_value']:.3g}; "
                          f"{fit['coded_equation']}")
     return "\n".join(lines) + "\n"
+
+
+def replicate_lines(pairs, costs, fits) -> list[str]:
+    """The repeated point (the centre): its Y1 on each bed, mean, sd and CV, open and Table 3's; the
+    lack-of-fit test of the open Y1 model against that pure error."""
+    import statistics
+
+    groups: dict = {}
+    for (o, p), c in zip(pairs, costs):
+        groups.setdefault(levels_of(o), []).append((o, p, c))
+    out = []
+    for levels, members in groups.items():
+        if len(members) < 2:
+            continue
+        mine = [number(o["Y1_resistance_N"]) for o, _, _ in members]
+        paper = [number(p["Y1_resistance_N"]) for _, p, _ in members]
+        seeds = sorted({c["seed"] for _, _, c in members if c and c.get("seed")})
+
+        def spread(v):
+            m, s = statistics.mean(v), statistics.stdev(v)
+            return f"mean {m:.1f} N, sd {s:.1f} N, CV {100 * s / m:.1f} %"
+
+        out.append(f"The repeated point D {levels[0]:g} mm, φ {levels[1]:g}°, β {levels[2]:g}° (runs "
+                   f"{', '.join(o['run'] for o, _, _ in members)}), on {len(seeds)} bed(s) (seeds "
+                   f"{', '.join(map(str, seeds))}): Y1 {', '.join(f'{v:.1f}' for v in mine)} N, {spread(mine)}; "
+                   f"Table 3's: {spread(paper)}; the calibration's target is Table 3's mean, 391.2 N.")
+    if fits is not None:
+        fit = next(f for f in fits["fits"] if f["response"] == "Y1_resistance_N")
+        lof = next((a for a in fit["anova"] if a["source"] == "Lack of Fit"), None)
+        if lof is not None and lof.get("p_value") is not None:
+            out.append(f"Lack of fit of the open Y1 model against the replicates' pure error: p = {lof['p_value']:.3f}"
+                       + (" (not significant at 0.05)" if lof["p_value"] > 0.05 else " (significant at 0.05)") + ".")
+    return out
 
 
 def cost_lines(costs: list[dict | None]) -> list[str]:
