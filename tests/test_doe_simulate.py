@@ -358,3 +358,23 @@ def test_the_study_s_seed_is_checked_and_dem_run_s_own_is_refused(study):
     assert calls(study) == []
     r = runner.invoke(app, ["doe", "simulate", str(study), "--", "--seed", "10009"])
     one_line_error(r, "--seed: give it to 'doe simulate'")
+
+
+def test_without_coded_columns_the_level_columns_tell_the_replicates(study):
+    """A run table without doe bbd's *_coded columns (written by hand): the levels in mm and deg tell the
+    centre points apart from the other designs just as well."""
+    import csv as csv_module
+
+    from opener_cad.doe.simulate import bed_seeds
+
+    path = study / "run_table.csv"
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = list(csv_module.DictReader(fh))
+    keep = [k for k in rows[0] if not k.endswith("_coded") and k != "std_order"]
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv_module.DictWriter(fh, keep, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    seeds = bed_seeds(open_study(study))
+    assert [seeds[n] for n in (3, 8, 9, 10, 14)] == [10007] + PRIMES_AFTER_10007[:4]
+    assert {seeds[n] for n in range(1, 18) if n not in (3, 8, 9, 10, 14)} == {10007}

@@ -42,7 +42,8 @@ _PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 @dataclass(frozen=True)
 class StudyRun:
     """One run of a study: its number in run order, its folder and its factor setting (the cells of
-    the run table's coded columns, ``*_coded``: equal for the replicates of one point)."""
+    the run table's coded columns, ``*_coded``, or of its level columns in a table without them:
+    equal for the replicates of one point)."""
 
     number: int
     folder: str
@@ -108,7 +109,8 @@ def open_study(path: str | Path) -> Study:
         if column not in header:
             raise NotAStudyError(given, f"{RUN_TABLE} has no column {column!r}")
     i_run, i_folder = header.index("run"), header.index("folder")
-    i_coded = [i for i, h in enumerate(header) if h.endswith("_coded")]
+    i_coded = ([i for i, h in enumerate(header) if h.endswith("_coded")]  # doe bbd's; else every level column
+               or [i for i, h in enumerate(header) if h not in ("run", "std_order", "folder") + RESPONSES])
     runs: list[StudyRun] = []
     for line, row in rows:
         try:

@@ -177,7 +177,7 @@ class CommandRunner:
         return self.study.path / LOG_FOLDER / f"{run.folder}.log"
 
     def __call__(self, run: StudyRun) -> None:
-        argv = self.command.argv(run, self.study, self.np, self.run_id, self.seeds.get(run.number))
+        argv = self.command.argv(run, self.study, self.np, self.run_id, self.seeds.get(run.number, DEFAULT_SEED))
         from ..exporters.study_files import open_log
 
         log = self.log_path(run)
