@@ -2,7 +2,10 @@
 and the prediction at the paper's optimum.
 
 Run: python benchmarks/bench_dem_run.py [--bin reduced] [--np 2] [--seeds 10007,10009,10037] [--work DIR]
-[--soil SOIL] [--beds DIR] [--fresh]
+[--soil SOIL] [--beds DIR] [--fresh] [--skip seeds,centre,alone,optimum]
+
+The paper's full bin at the optimum only (half an hour on 2 cores):
+python benchmarks/bench_dem_run.py --bin full --skip centre
 
 1. the centre point (D 360 mm, phi 15 deg, beta 65 deg) once per seed: Y1 +- SE, its window, Y2, wall and CPU
    time of the pass, particle-steps per second (engine loop and wall), the load average; then the mean, the
@@ -35,6 +38,7 @@ PAPER_OPTIMUM_Y1 = 370.2
 
 
 def dem_run(work: Path, name: str, design: list, seed: int, args, fresh: bool) -> dict:
+    name = name if args.bin == "reduced" else f"{name}-{args.bin}"  # one build folder per bin
     folder = work / name
     run_id = f"{args.bin}-seed{seed}"
     result = folder / "dem" / run_id / "result.json"
@@ -88,14 +92,15 @@ def main() -> None:
     ap.add_argument("--work", type=Path, default=Path("outputs") / "bench-dem")
     ap.add_argument("--beds", type=Path, default=Path("outputs") / "dem-beds", help="bed cache (dem run's default)")
     ap.add_argument("--fresh", action="store_true")
-    ap.add_argument("--skip", default="", help="comma-separated parts to skip: seeds, alone, optimum")
+    ap.add_argument("--skip", default="", help="comma-separated parts to skip: seeds (all but the first), centre "
+                    "(every centre run, and so alone), alone, optimum")
     args = ap.parse_args()
     skip = set(args.skip.split(",")) - {""}
     args.work.mkdir(parents=True, exist_ok=True)
     seeds = [int(s) for s in args.seeds.split(",")]
     print(f"dem run benchmark: bin {args.bin}, np {args.np}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
     runs = []
-    for seed in (seeds if "seeds" not in skip else seeds[:1]):
+    for seed in ([] if "centre" in skip else seeds if "seeds" not in skip else seeds[:1]):
         r = dem_run(args.work, "centre", CENTRE, seed, args, args.fresh)
         runs.append(r)
         print(line(f"centre, seed {seed}", r), flush=True)
@@ -105,7 +110,7 @@ def main() -> None:
         y2 = ", ".join(f"{r['Y2_stability_pct']:.1f}" for r in runs)
         print(f"centre over {len(y)} seeds: Y1 mean {m:.1f} N, sd {s:.1f} N, CV {100 * s / m:.1f} % (target <= 3 %); "
               f"Y2 {y2} %")
-    if "alone" not in skip:
+    if "alone" not in skip and runs:
         r = runs[0]
         alone = liggghts_alone(r, args.np)
         again = dem_run(args.work, "centre", CENTRE, seeds[0], args, fresh=True)  # bed reused: the whole wrapper
