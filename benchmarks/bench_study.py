@@ -371,13 +371,16 @@ def cost_lines(costs: list[dict | None]) -> list[str]:
         pass_cpu = sum(c["pass_cpu_s"] for c in cpu) / len(cpu)
         core_h_cpu = 17 * p_full * s_full / rate_cpu / 3600
         beds = [c["bed_cpu_s"] for c in known if c["reused_bed"] is False and c["bed_cpu_s"]]
-        bed = f" ({beds[0]:.0f} s of CPU here)" if beds else ""
+        seeds = {c["seed"] for c in known if c.get("seed")}
+        bed = (f" ({min(beds):.0f}–{max(beds):.0f} s of CPU each here)" if len(beds) > 1 else
+               f" ({beds[0]:.0f} s of CPU here)" if beds else "")
+        n_beds = f"{len(seeds)} beds" if len(seeds) > 1 else "one bed"
         lines.append(f"Per CPU second the passes did {rate_cpu / 1e6:.2f} M particle-steps (mean pass: {pass_cpu:.0f} s "
                      f"of CPU): on 2 free cores, 2 runs at a time, the 17 passes of this bin take about "
-                     f"{17 * pass_cpu / 2 / 60:.0f} min, plus one bed{bed}. The paper's full bin ({full.text}) holds about "
+                     f"{17 * pass_cpu / 2 / 60:.0f} min, plus {n_beds}{bed}. The paper's full bin ({full.text}) holds about "
                      f"{p_full:.0f} particles (× the volume) and needs about {s_full:.0f} steps ({travel_full:.0f} mm of "
                      f"travel): **{core_h_cpu:.1f} core-hours** for its 17 passes at this rate per core "
-                     f"({p_full * s_full / rate_cpu / 60:.0f} min of one core per run), plus one bed; at the wall-time "
+                     f"({p_full * s_full / rate_cpu / 60:.0f} min of one core per run), plus {n_beds}; at the wall-time "
                      f"throughput measured here, {core_h:.0f} core-hours.")
     else:
         lines.append(f"The paper's full bin ({full.text}): about {p_full:.0f} particles and {s_full:.0f} steps per run, "
