@@ -63,21 +63,31 @@ class DesignFileError(InputFileError):
     """A design file cannot be read or holds something that is not a parameter."""
 
 
-class OutputExistsError(OpenerError, FileExistsError):
-    """An output would overwrite something that exists and ``force`` was not given."""
+class PathError(OpenerError):
+    """An error about one file or folder: the base of the errors made of a path and a reason.
 
-    def __init__(self, path: str):
-        self.path = path
-        super().__init__(f"{path} exists already: pass --force to overwrite it")
+    Attributes: ``path``, ``reason`` (what is wrong, in words; None where the class says it all). The
+    message is :attr:`message` with both filled in; a subclass sets its own.
+    """
 
+    message = "{path}: {reason}"
 
-class OutputError(OpenerError, OSError):
-    """An output folder or file cannot be written."""
-
-    def __init__(self, path: str, reason: str):
+    def __init__(self, path: str, reason: str | None = None):
         self.path = path
         self.reason = reason
-        super().__init__(f"{path}: cannot write here ({reason})")
+        super().__init__(self.message.format(path=path, reason=reason))
+
+
+class OutputExistsError(PathError, FileExistsError):
+    """An output would overwrite something that exists and ``force`` was not given."""
+
+    message = "{path} exists already: pass --force to overwrite it"
+
+
+class OutputError(PathError, OSError):
+    """An output folder or file cannot be written."""
+
+    message = "{path}: cannot write here ({reason})"
 
 
 class RuleDeckError(InputFileError):

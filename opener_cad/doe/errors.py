@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import InputFileError, OpenerError, OutputExistsError
+from ..errors import InputFileError, OpenerError, OutputExistsError, PathError
 
 
 class LevelsFileError(InputFileError):
@@ -40,29 +40,18 @@ class DoeError(OpenerError, ValueError):
 class StudyExistsError(OutputExistsError):
     """The output folder holds something that is not this study; ``force`` replaces it."""
 
-    def __init__(self, path: str, reason: str):
-        self.path = path
-        self.reason = reason
-        OpenerError.__init__(self, f"{path}: {reason}; choose another --out, or pass --force "
-                             "to start the study afresh (this clears the run table)")
+    message = ("{path}: {reason}; choose another --out, or pass --force to start the study afresh (this clears "
+               "the run table)")
 
 
-class NotAStudyError(OpenerError, ValueError):
+class NotAStudyError(PathError, ValueError):
     """A folder given as a study is not one written by ``doe bbd`` (run table and plan)."""
 
-    def __init__(self, path: str, reason: str):
-        self.path = path
-        self.reason = reason
-        super().__init__(f"{path}: not a study folder ({reason}); make one with: opener-cad doe bbd --out {path}")
+    message = "{path}: not a study folder ({reason}); make one with: opener-cad doe bbd --out {path}"
 
 
-class RunResultError(OpenerError, ValueError):
+class RunResultError(PathError, ValueError):
     """A run's ``result.json`` cannot be used: the file and the reason."""
-
-    def __init__(self, path: str, reason: str):
-        self.path = path
-        self.reason = reason
-        super().__init__(f"{path}: {reason}")
 
 
 class SchedulerError(OpenerError, RuntimeError):
