@@ -170,10 +170,35 @@ def _staged(target: Path, force: bool):
 # ---------------------------------------------------------------------------
 # the bed
 
+def _make_bed_stage(folder: Path, deck: str, steps: int, dt: float, label: str, np_: int, beds_dir: Path,
+                    progress: Progress | None, info: dict, finish) -> None:
+    """Make the bed stage ``folder`` unless it is complete (holds bed.json): run ``deck`` for ``steps`` time
+    steps of ``dt`` in a staged folder, then ``finish(stage, run)`` writes the stage's bed files and returns
+    the bed.json record, written last. Its run's times add to ``info``; ``info["reused"]`` turns false. A
+    failed run's deck and log are kept in ``failed-<stage>``; a stage made meanwhile by another run is used."""
+    from ..errors import OutputExistsError
+    from ..exporters.atomic import write_text_atomic
+
+    if (folder / "bed.json").is_file():
+        return
+    info["reused"] = False
+    try:
+        with _staged(folder, force=False) as stage:
+            write_text_atomic(stage / "in.deck", deck)
+            try:
+                run = engine.run_deck(stage, "in.deck", LOG_FILE, np_, steps, _progress_of(progress, label, dt, steps))
+            except EngineError as exc:
+                raise _keep_failure(stage, beds_dir / f"failed-{folder.name}", exc) from None
+            write_text_atomic(stage / "bed.json", json.dumps(finish(stage, run), indent=1) + "\n")
+            info["made_wall_s"] += run.wall_s
+            info["made_cpu_s"] += run.cpu_s
+    except OutputExistsError:
+        pass  # made meanwhile by another run: that one is complete
+
+
 def ensure_bed(soil: DemSoil, b: SoilBin, seed: int, np_: int, beds_dir: Path,
                progress: Progress | None = None) -> tuple[dict, dict]:
     """(trimmed consolidated bed particles, bed info), from the cache or made now."""
-    from ..errors import OutputExistsError
     from ..exporters.atomic import write_text_atomic
 
     procs = procs_for(np_)
@@ -186,53 +211,32 @@ def ensure_bed(soil: DemSoil, b: SoilBin, seed: int, np_: int, beds_dir: Path,
     settle = decks.settle_deck(soil, b, seed, procs=procs)
     key1 = _key("settled", str(BED_RECIPE), version, _without_comments(settle))
     f1 = beds_dir / f"settled-{key1[:20]}"
-    if not (f1 / "bed.json").is_file():
-        info["reused"] = False
-        try:
-            with _staged(f1, force=False) as stage:
-                write_text_atomic(stage / "in.deck", settle)
-                try:
-                    run = engine.run_deck(stage, "in.deck", LOG_FILE, np_, steps.settle,
-                                          _progress_of(progress, "bed: settling", steps.settle_dt, steps.settle))
-                except EngineError as exc:
-                    raise _keep_failure(stage, beds_dir / f"failed-{f1.name}", exc) from None
-                raw = particles.read_dump_text((stage / decks.SETTLED_DUMP).read_text())
-                write_text_atomic(stage / "settled.data", particles.data_text(
-                    raw, decks.consolidate_box(b), soil.particle_density, "settled bed (opener-cad)"))
-                write_text_atomic(stage / "bed.json", json.dumps(
-                    {"key": key1, "particles": particles.count(raw), "wall_s": run.wall_s, "cpu_s": run.cpu_s,
-                     "engine_version": version}, indent=1) + "\n")
-                info["made_wall_s"] += run.wall_s
-                info["made_cpu_s"] += run.cpu_s
-        except OutputExistsError:
-            pass  # made meanwhile by another run: that one is complete
+
+    def settled(stage: Path, run) -> dict:
+        raw = particles.read_dump_text((stage / decks.SETTLED_DUMP).read_text())
+        write_text_atomic(stage / "settled.data", particles.data_text(
+            raw, decks.consolidate_box(b), soil.particle_density, "settled bed (opener-cad)"))
+        return {"key": key1, "particles": particles.count(raw), "wall_s": run.wall_s, "cpu_s": run.cpu_s,
+                "engine_version": version}
+
+    _make_bed_stage(f1, settle, steps.settle, steps.settle_dt, "bed: settling", np_, beds_dir, progress, info,
+                    settled)
     cons = decks.consolidate_deck(soil, b, str((f1 / "settled.data").resolve()), procs=procs)
     key2 = _key("consolidated", key1, _without_comments(cons).replace(str(f1.resolve()), "settled.data"))
     f2 = beds_dir / f"consolidated-{key2[:20]}"
-    if not (f2 / "bed.json").is_file():
-        info["reused"] = False
-        try:
-            with _staged(f2, force=False) as stage:
-                write_text_atomic(stage / "in.deck", cons)
-                total = steps.consolidate_total
-                try:
-                    run = engine.run_deck(stage, "in.deck", LOG_FILE, np_, total,
-                                          _progress_of(progress, "bed: consolidating", steps.dt, total))
-                except EngineError as exc:
-                    raise _keep_failure(stage, beds_dir / f"failed-{f2.name}", exc) from None
-                raw = particles.read_dump_text((stage / decks.CONSOLIDATED_DUMP).read_text())
-                length, width, _ = b.size_m
-                bed, trim = particles.trim_to_surface(raw, length, width)
-                write_text_atomic(stage / "bed.dump", particles.dump_text(bed))
-                write_text_atomic(stage / "bed.json", json.dumps(
-                    {"key": key2, "settled": key1, "particles": particles.count(bed), "trim": trim,
-                     "overlaps": particles.overlaps(bed), "wall_s": run.wall_s, "cpu_s": run.cpu_s,
-                     "engine_version": version, "soil": soil.constants(), "bin_mm": list(b.size_m),
-                     "seed": seed, "processors": procs}, indent=1) + "\n")
-                info["made_wall_s"] += run.wall_s
-                info["made_cpu_s"] += run.cpu_s
-        except OutputExistsError:
-            pass
+
+    def consolidated(stage: Path, run) -> dict:
+        raw = particles.read_dump_text((stage / decks.CONSOLIDATED_DUMP).read_text())
+        length, width, _ = b.size_m
+        bed, trim = particles.trim_to_surface(raw, length, width)
+        write_text_atomic(stage / "bed.dump", particles.dump_text(bed))
+        return {"key": key2, "settled": key1, "particles": particles.count(bed), "trim": trim,
+                "overlaps": particles.overlaps(bed), "wall_s": run.wall_s, "cpu_s": run.cpu_s,
+                "engine_version": version, "soil": soil.constants(), "bin_mm": list(b.size_m),
+                "seed": seed, "processors": procs}
+
+    _make_bed_stage(f2, cons, steps.consolidate_total, steps.dt, "bed: consolidating", np_, beds_dir, progress,
+                    info, consolidated)
     meta = json.loads((f2 / "bed.json").read_text())
     info.update({"key": key2, "folder": str(f2), "particles": meta["particles"], "trim": meta["trim"],
                  "overlaps": meta["overlaps"]})
