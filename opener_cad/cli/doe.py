@@ -160,13 +160,7 @@ def bbd_command(
 
         outcomes = run_guarded(build_runs, designs, out, builder=builder_for(deflection), workers=workers,
                                force=force, progress=progress)
-    built = sum(o.status == "built" for o in outcomes)
-    skipped = sum(o.status == "skipped" for o in outcomes)
-    typer.echo(f"{built} built, {skipped} already complete, {len(failed)} failed")
-    for o in failed:
-        typer.echo(f"opener-cad: error: {o.name}: {o.error}", err=True)
-    if failed:
-        raise typer.Exit(1)
+    _tally(outcomes, failed, ("built", "built"), "already complete", lambda o: o.name)
     typer.echo(f"fill in the response columns of {out}/run_table.csv from the simulations, then: "
                f"opener-cad doe fit {out}/run_table.csv")
 
@@ -343,6 +337,19 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
+def _tally(outcomes, failed, done: tuple[str, str], skipped: str, name_of, tail: str = "") -> None:
+    """The line that counts a batch's outcomes ("4 built, 2 already complete, 1 failed"), then one error line
+    per failed run (named by ``name_of``); exit 1 if any failed. ``done``: (status, word) of a run done now;
+    ``skipped``: the word of a run done before."""
+    n_done = sum(o.status == done[0] for o in outcomes)
+    n_skipped = sum(o.status == "skipped" for o in outcomes)
+    typer.echo(f"{n_done} {done[1]}, {n_skipped} {skipped}, {len(failed)} failed{tail}")
+    for o in failed:
+        typer.echo(f"opener-cad: error: {name_of(o)}: {o.error}", err=True)
+    if failed:
+        raise typer.Exit(1)
+
+
 def _plural(n: int, word: str) -> str:
     return f"{n} {word}" + ("" if n == 1 else "s")
 
@@ -468,13 +475,8 @@ def _simulate_local(st, selected, cmd, todo, jobs, np, run_id, seeds) -> None:
         typer.echo(f"opener-cad: interrupted: the finished runs are in {st.table}; run the same command "
                    "again to resume", err=True)
         raise typer.Exit(130)
-    done = sum(o.status == "done" for o in outcomes)
-    skipped = sum(o.status == "skipped" for o in outcomes)
-    typer.echo(f"{done} simulated, {skipped} finished before, {len(failed)} failed; results in {st.table}")
-    for o in failed:
-        typer.echo(f"opener-cad: error: {o.run.folder}: {o.error}", err=True)
-    if failed:
-        raise typer.Exit(1)
+    _tally(outcomes, failed, ("done", "simulated"), "finished before", lambda o: o.run.folder,
+           f"; results in {st.table}")
 
 
 def _simulate_slurm(st, selected, cmd, todo, jobs, np, run_id, cpus_per_task, time, partition, account,
