@@ -6,6 +6,7 @@ import csv
 import json
 import shlex
 import sys
+import time
 from pathlib import Path
 
 SCRIPTED = Path(__file__).resolve().with_name("scripted_run.py")
@@ -54,3 +55,13 @@ def write_result(folder: Path, run: str, payload, run_id: str = "r1") -> Path:
     path = out / "result.json"
     path.write_text(payload if isinstance(payload, str) else json.dumps(payload))
     return path
+
+
+def wait_for(predicate, timeout: float = 60.0, what: str = "condition", poll: float = 0.05) -> None:
+    """Return once ``predicate()`` is true, polling every ``poll`` s; fail the test after ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return
+        time.sleep(poll)
+    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")

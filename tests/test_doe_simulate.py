@@ -13,7 +13,6 @@ import math
 import os
 import signal
 import subprocess
-import time
 
 import pytest
 from typer.testing import CliRunner
@@ -22,7 +21,7 @@ from opener_cad.cli import app
 from opener_cad.doe.collect import collect, find_result, format_runs, open_study, parse_runs, read_result
 from opener_cad.doe.errors import DoeError, RunResultError
 from opener_cad.doe.simulate import RunCommand, simulate
-from simulate_helpers import CLI, calls, expected, make_study, scripted_command, table, write_result
+from simulate_helpers import CLI, calls, expected, make_study, scripted_command, table, wait_for, write_result
 
 runner = CliRunner()
 RESULT = {"Y1_resistance_N": {"value": 391.25, "standard_error": 2.0}, "Y2_stability_pct": 95.5}
@@ -40,15 +39,6 @@ def one_line_error(r, *parts):
     assert "Traceback" not in r.stdout + r.stderr
     for p in parts:
         assert p in lines[0], lines[0]
-
-
-def wait_for(predicate, timeout=60.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def pid_alive(pid: int) -> bool:

@@ -19,22 +19,13 @@ import time
 import pytest
 from dem_study import TINY, results_of
 from engines import require_liggghts
-from simulate_helpers import CLI, table
+from simulate_helpers import CLI, table, wait_for
 
 pytestmark = [pytest.mark.liggghts, pytest.mark.xdist_group("dem-study")]
 
 
 def _simulate_argv(study, beds):
     return CLI + ["doe", "simulate", str(study), "--jobs", "1", "--np", "1", "--", *TINY, "--beds", str(beds)]
-
-
-def _wait_for(predicate, timeout, what):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return
-        time.sleep(0.2)
-    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
 def _engine_running_for(study, run: str) -> bool:
@@ -51,11 +42,11 @@ def test_a_two_run_study_is_filled_by_dem_run_and_resumes_after_a_kill(two_run_s
     proc = subprocess.Popen(_simulate_argv(study, dem_beds), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
     try:
-        _wait_for(lambda: table(study)[1]["Y1_resistance_N"] != "" or proc.poll() is not None, 1800,
-                  "run 1's result in the run table")
+        wait_for(lambda: table(study)[1]["Y1_resistance_N"] != "" or proc.poll() is not None, 1800,
+                 "run 1's result in the run table", poll=0.2)
         assert proc.poll() is None, proc.communicate()[0]
-        _wait_for(lambda: _engine_running_for(study, "run_02") or proc.poll() is not None, 600,
-                  "run 2's engine")
+        wait_for(lambda: _engine_running_for(study, "run_02") or proc.poll() is not None, 600,
+                 "run 2's engine", poll=0.2)
         time.sleep(0.5)  # the engine is running: a pass of the tiny bin takes seconds
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
