@@ -8,8 +8,8 @@ from typing import Annotated
 import typer
 
 from ..design import PARAMETERS
-from .common import (FORMATS, CommandGroup, DesignOptions, FormatOption, ForceOption, OutFolderOption,
-                     RulesOption, UnitsOption, build_into_folder, check_format, run_guarded)
+from .common import (FORMATS, BuildFolderOptions, CommandGroup, DesignOptions, FormatOption, RulesOption,
+                     check_format, rule_deck, run_guarded)
 
 group = CommandGroup(None)
 
@@ -17,9 +17,7 @@ group = CommandGroup(None)
 @group.command("build", design=True)
 def build_command(
     design: DesignOptions,
-    out: OutFolderOption = None,
-    force: ForceOption = False,
-    units: UnitsOption = "mm",
+    output: BuildFolderOptions = BuildFolderOptions(),
     rules: RulesOption = None,
     review: Annotated[bool, typer.Option("--review", help="also write review/ (see 'opener-cad review')")] = False,
 ) -> None:
@@ -28,18 +26,10 @@ def build_command(
     The design-rule verdicts go into the report; failed rules do not change the exit code
     (use 'opener-cad check' for that). With --review, the folder holds review/ too.
     """
-
-    def run():
-        from ..rules import load_deck
-
-        target, outputs = build_into_folder(design, out, force, units, review=review,
-                                            rules=True if rules is None else load_deck(rules))
-        return target, outputs
-
-    target, outputs = run_guarded(run)
+    target, outputs = run_guarded(lambda: output.build(design, review=review, rules=rule_deck(rules)))
     report = outputs.report
     fr = report["furrow"]
-    typer.echo(f"wrote {target}/: {len(report['parts'])} parts as STL ({units}) and OBJ, opener.step, "
+    typer.echo(f"wrote {target}/: {len(report['parts'])} parts as STL ({output.units}) and OBJ, opener.step, "
                "manifest.json, report.json, report.md, furrow.png")
     typer.echo(f"furrow: eq. 20 b = {fr['eq20_width_mm']:.2f} mm; mesh width at the surface "
                f"{fr['surface_width_mm']:.2f} mm ({fr['surface_to_eq20_ratio']:.2f} b); "

@@ -9,15 +9,19 @@
   command receives them as one :class:`DesignOptions` argument named ``design``;
 - :func:`run_guarded`: an :class:`~opener_cad.errors.OpenerError` becomes one line on
   stderr and exit code 2;
-- option types (:data:`FormatOption`, :data:`ForceOption`, ...) and their checks.
+- option types (:data:`FormatOption`, :data:`ForceOption`, ...) and their checks;
+- option groups (:func:`option_group`): options several commands declare alike, declared once as a
+  dataclass (:class:`BuildFolderOptions`: ``--out``, ``--force``, ``--units``).
 
 Light imports only: ``opener-cad --help`` must not load the CAD kernel.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import inspect
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Callable, Optional
@@ -91,6 +95,13 @@ def positive_length(text: Optional[str], parameter: str) -> Optional[float]:
     return value
 
 
+def rule_deck(rules: Optional[str]):
+    """What ``--rules`` asks a build for: True (the default deck) when not given, else the deck loaded."""
+    from ..rules import load_deck
+
+    return True if rules is None else load_deck(rules)
+
+
 def build_into_folder(design: DesignOptions, out: Optional[Path], force: bool, units: str, **options):
     """``(folder, BuildOutputs)``: the design built into ``out`` (default ``outputs/<name>``) by
     :func:`opener_cad.pipeline.build_to_folder` with ``options``; call it inside :func:`run_guarded`."""
@@ -102,6 +113,67 @@ def build_into_folder(design: DesignOptions, out: Optional[Path], force: bool, u
     tolerances = design.tolerances()
     target = out if out is not None else Path("outputs") / d.name
     return target, build_to_folder(d, target, force=force, tolerances=tolerances, units=units, **options)
+
+
+# ----------------------------------------------------------------------------
+# option groups
+
+def option_group(cls: type) -> type:
+    """Make ``cls`` an option group: a frozen dataclass whose fields are typer options (each annotated
+    with its ``Annotated`` option type, each with its default).
+
+    A command parameter annotated with the group stands for the group's options, in the fields' order,
+    where the parameter stands (give it the group's instance of defaults as its default); the command
+    receives them as one instance. :meth:`CommandGroup.command` expands the groups of every command.
+    """
+    cls = dataclass(frozen=True)(cls)
+    cls.__option_group__ = True
+    return cls
+
+
+def with_option_groups(fn: Callable) -> Callable:
+    """``fn`` with each parameter annotated with an :func:`option_group` replaced by the group's options
+    (``fn`` itself when it has none)."""
+    sig = inspect.signature(fn, eval_str=True)  # the command modules use postponed annotations
+    groups = {q.name: q.annotation for q in sig.parameters.values()
+              if getattr(q.annotation, "__option_group__", False)}
+    if not groups:
+        return fn
+    params = []
+    for q in sig.parameters.values():
+        if q.name not in groups:
+            params.append(q)
+            continue
+        hints = typing.get_type_hints(q.annotation, include_extras=True)
+        params += [inspect.Parameter(f.name, q.kind, default=f.default, annotation=hints[f.name])
+                   for f in dataclasses.fields(q.annotation)]
+    names = [q.name for q in params]
+    if len(set(names)) != len(names):  # pragma: no cover - a programming error, found at import
+        raise TypeError(f"{fn.__name__}: an option group's field has the name of another parameter")
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        for name, cls in groups.items():
+            kwargs[name] = cls(**{f.name: kwargs.pop(f.name) for f in dataclasses.fields(cls)})
+        return fn(*args, **kwargs)
+
+    wrapper.__signature__ = sig.replace(parameters=params)
+    wrapper.__annotations__ = {q.name: q.annotation for q in params}
+    return wrapper
+
+
+@option_group
+class BuildFolderOptions:
+    """Where a command that builds a design writes the build folder, and how: ``--out``, ``--force``,
+    ``--units``."""
+
+    out: OutFolderOption = None
+    force: ForceOption = False
+    units: UnitsOption = "mm"
+
+    def build(self, design: DesignOptions, **options):
+        """:func:`build_into_folder` into these options' folder (call it inside :func:`run_guarded`)."""
+        return build_into_folder(design, self.out, self.force, self.units, **options)
 
 
 # ----------------------------------------------------------------------------
@@ -234,13 +306,16 @@ class CommandGroup:
     def command(self, name: str, design: bool = False, file_argument: Optional[tuple[str, str]] = None,
                 passes_arguments: bool = False) -> Callable[[Callable], Callable]:
         """Declare a command; ``design=True`` gives it the design options (``design: DesignOptions``),
-        ``file_argument`` = (metavar, help) names its positional design file otherwise.
+        ``file_argument`` = (metavar, help) names its positional design file otherwise; a parameter
+        annotated with an :func:`option_group` stands for the group's options.
         ``passes_arguments``: the words after ``--`` reach the command as ``ctx.args`` (for a
         command that hands them to another, as ``doe simulate`` does to ``dem run``)."""
 
         def decorate(fn: Callable) -> Callable:
             settings = {"context_settings": {"allow_extra_args": True}} if passes_arguments else {}
-            self._commands.append((name, with_design_options(fn, file_argument) if design else fn, settings))
+            command = with_option_groups(fn)
+            self._commands.append((name, with_design_options(command, file_argument) if design else command,
+                                   settings))
             return fn
 
         return decorate

@@ -10,8 +10,8 @@ import typer
 from typer.core import TyperGroup
 
 from ..dem.seeds import DEFAULT_SEED
-from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, SoilOption, UnitsOption,
-                     build_into_folder, fail, positive_length, run_guarded)
+from .common import (BuildFolderOptions, CommandGroup, DesignOptions, ForceOption, OutFolderOption, SoilOption,
+                     build_into_folder, fail, option_group, positive_length, run_guarded)
 
 try:  # typer >= 0.2x vendors click as typer._click
     from typer import _click as click
@@ -52,9 +52,7 @@ _HEAD = f"{'part':<12} {'triangles':>9} {'min angle':>10} {'neighbours':>10}  LI
 @group.command("export", design=True)
 def export_command(
     design: DesignOptions,
-    out: OutFolderOption = None,
-    force: ForceOption = False,
-    units: UnitsOption = "mm",
+    output: BuildFolderOptions = BuildFolderOptions(),
     max_edge: Annotated[Optional[str], typer.Option(
         "--max-edge", help="longest triangle edge, a length [default: no limit]", metavar="LENGTH")] = None,
     step_parts: Annotated[bool, typer.Option("--step-parts", help="also write <part>.step (mm) per part")] = False,
@@ -63,7 +61,7 @@ def export_command(
 
     def run():
         edge = positive_length(max_edge, "max_edge")
-        target, outputs = build_into_folder(design, out, force, units, max_edge=edge, step_parts=step_parts)
+        target, outputs = output.build(design, max_edge=edge, step_parts=step_parts)
         return target, outputs.result.tolerances, edge, outputs.result.quality
 
     target, tol, edge, quality = run_guarded(run)
@@ -159,6 +157,36 @@ StepsOption = Annotated[Optional[int], typer.Option(
     show_default=False)]
 BedsOption = Annotated[Optional[Path], typer.Option(
     "--beds", help="bed cache folder [default outputs/dem-beds]", show_default=False)]
+
+
+@option_group
+class RunSettings:
+    """The options of a DEM run that `dem run` and `dem calibrate` share: the bin, the spheres, the MPI
+    processes, the bed's seed and the cap on the motion's steps."""
+
+    bin_text: BinOption = None
+    scale: ScaleOption = None
+    particle_diameter: DiameterOption = None
+    np_: NpOption = None
+    seed: SeedOption = DEFAULT_SEED
+    steps: StepsOption = None
+
+    def soil(self, soil: Optional[str]):
+        """(DemSoil, LoadedSoil): the soil file of ``--soil``, with ``--particle-diameter`` if given."""
+        return _soil_of(soil, self.particle_diameter)
+
+    def run_options(self, beds: Optional[Path], **options):
+        """The :class:`~opener_cad.dem.run.RunOptions` of these settings, the bed cache ``beds`` (default
+        outputs/dem-beds) and ``options``; the bin and the processes are checked here."""
+        import os
+
+        from ..dem.run import DEFAULT_BEDS, RunOptions
+
+        name, b = _bin_of(self.bin_text, self.scale)
+        n = self.np_ if self.np_ is not None else (os.cpu_count() or 1)
+        return RunOptions(name, b, seed=self.seed, np=n, steps=self.steps,
+                          beds_dir=beds if beds is not None else DEFAULT_BEDS, **options)
+
 
 #: The mesh deflection of a design that `dem run` builds (unless --tolerance is given): the 10 mm spheres
 #: cannot feel 0.5 mm, and the moving meshes' cost grows with their triangles (docs/dem.md).
@@ -281,12 +309,7 @@ def run_command(
     design: DesignOptions,
     out: OutFolderOption = None,
     soil: SoilOption = None,
-    bin_text: BinOption = None,
-    scale: ScaleOption = None,
-    particle_diameter: DiameterOption = None,
-    np_: NpOption = None,
-    seed: SeedOption = DEFAULT_SEED,
-    steps: StepsOption = None,
+    settings: RunSettings = RunSettings(),
     dump: Annotated[bool, typer.Option("--dump", help=f"VTK dumps of the particles (and STL snapshots of the "
                                        f"opener) every {DUMP_INTERVAL_S:g} s, in DIR/dem/<run-id>/post/")] = False,
     run_id: Annotated[Optional[str], typer.Option("--run-id", help="run folder name [default <bin>-seed<seed>-<soil>]",
@@ -299,23 +322,18 @@ def run_command(
     Writes the deck, the engine's log, forces.txt, forces.png, furrow.png and, last, result.json.
     Exit 0: done; 1: LIGGGHTS failed (one line naming the run and its log; no result.json); 2: bad input.
     """
-    import os
-
     from ..errors import EngineError
 
     bars = _Bars()
 
     def run():
-        from ..dem.run import DEFAULT_BEDS, RunOptions, run_pass
+        from ..dem.run import run_pass
 
-        dem_soil, loaded = _soil_of(soil, particle_diameter)
-        name, b = _bin_of(bin_text, scale)
-        n = np_ if np_ is not None else (os.cpu_count() or 1)
+        dem_soil, loaded = settings.soil(soil)
         dump_every = 0
         if dump:
             dump_every = max(1, int(round(DUMP_INTERVAL_S / dem_soil.timestep())))
-        options = RunOptions(name, b, seed=seed, np=n, steps=steps, dump_every=dump_every, run_id=run_id,
-                             force=force, beds_dir=beds if beds is not None else DEFAULT_BEDS)
+        options = settings.run_options(beds, dump_every=dump_every, run_id=run_id, force=force)
         folder = _run_folder(design, out, force)
         return run_pass(folder, dem_soil, options, bars, soil_file=loaded.provenance())
 
@@ -359,12 +377,7 @@ def calibrate_command(
     work: Annotated[Optional[Path], typer.Option("--work", show_default=False,
                                                  help="folder of the target design's build and runs "
                                                       "[default outputs/calibration]")] = None,
-    bin_text: BinOption = None,
-    scale: ScaleOption = None,
-    particle_diameter: DiameterOption = None,
-    np_: NpOption = None,
-    seed: SeedOption = DEFAULT_SEED,
-    steps: StepsOption = None,
+    settings: RunSettings = RunSettings(),
     beds: BedsOption = None,
     force: ForceOption = False,
 ) -> None:
@@ -375,7 +388,6 @@ def calibrate_command(
     within --max-evaluations (the soil file is written all the same, marked converged = false); 2: bad input.
     """
     import datetime
-    import os
     import shlex
     import sys
 
@@ -385,7 +397,6 @@ def calibrate_command(
 
     def prepare():
         from ..dem.calibrate import table3_target
-        from ..dem.run import DEFAULT_BEDS, RunOptions
         from ..errors import ParameterError
         from ..exporters.atomic import check_output_file
 
@@ -394,18 +405,15 @@ def calibrate_command(
         except ValueError:
             raise ParameterError("runs", runs, "must be Table 3 run numbers such as '3,8,9,10,14'") from None
         tgt = table3_target(numbers, None if target is None else _quantity(target, "force", "target"))
-        dem_soil, loaded = _soil_of(soil, particle_diameter)
+        dem_soil, loaded = settings.soil(soil)
         k0 = dem_soil.soil_soil_cohesion_energy_density if start is None else _quantity(start, "energy_density",
                                                                                           "start")
         if not k0 > 0:
             raise ParameterError("start", start or k0, "must be an energy density above 0 J/m^3")
         acc = None if accept is None else _quantity(accept, "force", "accept")
-        name, b = _bin_of(bin_text, scale)
-        n = np_ if np_ is not None else (os.cpu_count() or 1)
+        base = settings.run_options(beds, force=True)
         target_file = out if out is not None else Path("outputs") / "soils" / f"{loaded.name}-calibrated.toml"
         check_output_file(target_file, force)
-        base = RunOptions(name, b, seed=seed, np=n, steps=steps, force=True,
-                          beds_dir=beds if beds is not None else DEFAULT_BEDS)
         values = {"disk_diameter": f"{tgt.factors['disk_diameter']:g} mm",
                   "disk_angle": f"{tgt.factors['disk_angle']:g} deg",
                   "convergence_angle": f"{tgt.factors['convergence_angle']:g} deg"}
@@ -439,11 +447,11 @@ def calibrate_command(
         from ..exporters.atomic import write_output_file
 
         history, chosen, converged = calibrate(evaluate, k0, tgt.y1, acc, max_evaluations)
-        settings = {"bin": base.bin.text, "particle_diameter": f"{dem_soil.particle_diameter_m * 1e3:g} mm",
-                    "seed": base.seed, "np": base.np, "steps": base.steps or "full pass",
-                    "engine": "LIGGGHTS", "from_soil": f"{loaded.path} (sha256 {loaded.sha256})"}
+        run_settings = {"bin": base.bin.text, "particle_diameter": f"{dem_soil.particle_diameter_m * 1e3:g} mm",
+                        "seed": base.seed, "np": base.np, "steps": base.steps or "full pass",
+                        "engine": "LIGGGHTS", "from_soil": f"{loaded.path} (sha256 {loaded.sha256})"}
         text = soil_file_text(Path(loaded.path).read_text(encoding="utf-8"), chosen, history, tgt, converged,
-                              settings, datetime.date.today().isoformat(),
+                              run_settings, datetime.date.today().isoformat(),
                               "opener-cad " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
         write_output_file(target_file, text, force)
         load_dem_soil(target_file)  # the file it wrote reads back

@@ -11,8 +11,7 @@ from pathlib import Path
 
 import typer
 
-from .common import (CommandGroup, DesignOptions, ForceOption, OutFolderOption, RulesOption, UnitsOption,
-                     build_into_folder, fail, run_guarded)
+from .common import BuildFolderOptions, CommandGroup, DesignOptions, RulesOption, fail, rule_deck, run_guarded
 
 group = CommandGroup(None)
 
@@ -34,9 +33,7 @@ def _options_given_with_a_folder(design: DesignOptions, out, units: str, rules) 
 @group.command("review", design=True, file_argument=TARGET)
 def review_command(
     design: DesignOptions,
-    out: OutFolderOption = None,
-    force: ForceOption = False,
-    units: UnitsOption = "mm",
+    output: BuildFolderOptions = BuildFolderOptions(),
     rules: RulesOption = None,
 ) -> None:
     """Write review/: shaded views, the section at the seed baffle, drawing.svg and .pdf, opener.glb, index.html.
@@ -48,7 +45,7 @@ def review_command(
     """
     target = design.file
     if target is not None and target.is_dir():
-        given = _options_given_with_a_folder(design, out, units, rules)
+        given = _options_given_with_a_folder(design, output.out, output.units, rules)
         if given:
             fail(f"{', '.join(given)}: design options apply when building a design, not to the build folder "
                  f"{target}")
@@ -56,7 +53,7 @@ def review_command(
         def review_folder():
             from ..pipeline import review_build_folder
 
-            return review_build_folder(target, force=force)
+            return review_build_folder(target, force=output.force)
 
         review_dir, files = run_guarded(review_folder)
     else:
@@ -64,10 +61,7 @@ def review_command(
             fail(f"{target}: no such build folder or design file")
 
         def build_and_review():
-            from ..rules import load_deck
-
-            folder, outputs = build_into_folder(design, out, force, units, review=True,
-                                                rules=True if rules is None else load_deck(rules))
+            folder, outputs = output.build(design, review=True, rules=rule_deck(rules))
             return folder / "review", outputs.review
 
         review_dir, files = run_guarded(build_and_review)
