@@ -175,16 +175,20 @@ class RunSettings:
         """(DemSoil, LoadedSoil): the soil file of ``--soil``, with ``--particle-diameter`` if given."""
         return _soil_of(soil, self.particle_diameter)
 
-    def run_options(self, beds: Optional[Path], **options):
-        """The :class:`~opener_cad.dem.run.RunOptions` of these settings, the bed cache ``beds`` (default
-        outputs/dem-beds) and ``options``; the bin and the processes are checked here."""
+    def bin(self):
+        """(name, SoilBin) of ``--bin`` or ``--scale``."""
+        return _bin_of(self.bin_text, self.scale)
+
+    def run_options(self, bin_, beds: Optional[Path], **options):
+        """The :class:`~opener_cad.dem.run.RunOptions` of these settings in ``bin_`` (:meth:`bin`'s), with
+        the bed cache ``beds`` (default outputs/dem-beds) and ``options``; they check the seed, --np and
+        --steps."""
         import os
 
         from ..dem.run import DEFAULT_BEDS, RunOptions
 
-        name, b = _bin_of(self.bin_text, self.scale)
         n = self.np_ if self.np_ is not None else (os.cpu_count() or 1)
-        return RunOptions(name, b, seed=self.seed, np=n, steps=self.steps,
+        return RunOptions(*bin_, seed=self.seed, np=n, steps=self.steps,
                           beds_dir=beds if beds is not None else DEFAULT_BEDS, **options)
 
 
@@ -330,10 +334,11 @@ def run_command(
         from ..dem.run import run_pass
 
         dem_soil, loaded = settings.soil(soil)
+        bin_ = settings.bin()
         dump_every = 0
         if dump:
             dump_every = max(1, int(round(DUMP_INTERVAL_S / dem_soil.timestep())))
-        options = settings.run_options(beds, dump_every=dump_every, run_id=run_id, force=force)
+        options = settings.run_options(bin_, beds, dump_every=dump_every, run_id=run_id, force=force)
         folder = _run_folder(design, out, force)
         return run_pass(folder, dem_soil, options, bars, soil_file=loaded.provenance())
 
@@ -411,9 +416,10 @@ def calibrate_command(
         if not k0 > 0:
             raise ParameterError("start", start or k0, "must be an energy density above 0 J/m^3")
         acc = None if accept is None else _quantity(accept, "force", "accept")
-        base = settings.run_options(beds, force=True)
+        bin_ = settings.bin()
         target_file = out if out is not None else Path("outputs") / "soils" / f"{loaded.name}-calibrated.toml"
         check_output_file(target_file, force)
+        base = settings.run_options(bin_, beds, force=True)
         values = {"disk_diameter": f"{tgt.factors['disk_diameter']:g} mm",
                   "disk_angle": f"{tgt.factors['disk_angle']:g} deg",
                   "convergence_angle": f"{tgt.factors['convergence_angle']:g} deg"}
