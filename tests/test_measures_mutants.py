@@ -98,7 +98,9 @@ def test_pair_with_only_the_plate_known_and_the_part_in_the_hub_measures_the_ove
     assert pc.overlap_volume == pytest.approx(400.0, rel=1e-6)
 
 
-def test_pair_measures_with_the_contact_distance_of_the_tolerances(monkeypatch):
+@pytest.fixture
+def pair_calls(monkeypatch):
+    """The calls of measures.measure_pair, each (args, kwargs), while the real one still answers them."""
     seen = []
     real = measures.measure_pair
 
@@ -107,6 +109,11 @@ def test_pair_measures_with_the_contact_distance_of_the_tolerances(monkeypatch):
         return real(*args, **kwargs)
 
     monkeypatch.setattr(measures, "measure_pair", spy)
+    return seen
+
+
+def test_pair_measures_with_the_contact_distance_of_the_tolerances(pair_calls):
+    seen = pair_calls
     part = box(5, 0, 0)
     pc = _pair(pair_ctx({}, contact=0.25), "bracket", part, "disk_left", box(0, 0, 0), FACES)
     assert pc.a == "bracket"
@@ -144,17 +151,10 @@ def test_clearance_records_name_their_parts_and_state(built):
     assert ms["clearance.seed_baffle.closed_form_error"].parts == ("seed_baffle", "disk_left")
 
 
-def test_symmetric_clearances_measure_the_left_side_only_with_each_piece_face(built, monkeypatch):
+def test_symmetric_clearances_measure_the_left_side_only_with_each_piece_face(built, pair_calls):
     from opener_cad.rules.solids import piece_face
 
-    seen = []
-    real = measures.measure_pair
-
-    def spy(*args, **kwargs):
-        seen.append((args, kwargs))
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(measures, "measure_pair", spy)
+    seen = pair_calls
     run(built, mirror_symmetric=True)
     assert [(a[0], a[2]) for a, _ in seen] == [(p, f"{t}_left") for p, _, t in GROUPS]
     for (args, kwargs), piece in zip(seen, ["plate", "hub", "plate", "hub", "plate"]):
