@@ -5,11 +5,21 @@ PYTHON ?= $(shell command -v python3.11 2>/dev/null || command -v python3)
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-SOURCES := $(shell find opener_cad rules soils -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
+SOURCES := $(shell find opener_cad rules soils -type f -not -path '*/__pycache__/*' -not -name '*.pyc' \
+                                           -not -path 'opener_cad/serve/web/vendor/*')
+# The live page's JavaScript libraries (opener-cad serve, docs/serve.md): npm installs the packages of
+# package.json at package-lock.json's versions from the npm registry, tools/web_assets.py copies the files
+# the page loads into the package, before it is installed. Nothing is fetched when the page runs.
+WEB_ASSETS := opener_cad/serve/web/vendor/files.json
 
 .PHONY: demo test bench mutate clean
 
-$(STAMP): pyproject.toml $(SOURCES)
+$(WEB_ASSETS): package.json package-lock.json tools/web_assets.py
+	command -v npm >/dev/null 2>&1 || sh tools/debian-packages.sh npm
+	npm ci --ignore-scripts --no-audit --no-fund --loglevel=error
+	$(PYTHON) tools/web_assets.py
+
+$(STAMP): pyproject.toml $(SOURCES) $(WEB_ASSETS)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet '.[test]'

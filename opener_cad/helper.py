@@ -56,6 +56,7 @@ class Helper:
         self._to_child, self._from_child = to_child, from_child
         self._calls: list[tuple[Callable, tuple]] = []
         self._results: dict[int, tuple[bool, Any]] = {}
+        self._discarded: set[int] = set()  # calls whose result is dropped when it comes
         self._broken = False
 
     @classmethod
@@ -79,7 +80,7 @@ class Helper:
             try:
                 os.close(down_w)
                 os.close(up_r)
-                _die_with(parent)
+                die_with(parent)
                 _serve(down_r, up_w)
                 code = 0
             finally:
@@ -105,13 +106,20 @@ class Helper:
             message = self._receive()
             if message is None:
                 self._break()
+            elif message[0] in self._discarded:
+                self._discarded.remove(message[0])
             else:
                 self._results[message[0]] = message[1:]
         ok, value = self._results.pop(call, (False, None))
-        if ok:
-            return value
         fn, args = self._calls[call]
-        return fn(*args)
+        self._calls[call] = None  # a long-lived helper (opener-cad serve) keeps no call's arguments
+        return value if ok else fn(*args)
+
+    def discard(self, call: int) -> None:
+        """Forget call ``call``, whose caller no longer needs it: its result is dropped when it comes."""
+        self._calls[call] = None
+        if self._results.pop(call, None) is None and not self._broken:
+            self._discarded.add(call)
 
     def close(self) -> None:
         """End the helper and reap it."""
@@ -158,7 +166,7 @@ class Helper:
                 return None
 
 
-def _die_with(parent: int) -> None:
+def die_with(parent: int) -> None:
     """Ask the kernel to kill this process when its parent dies; exit at once if it is gone already."""
     import ctypes
 

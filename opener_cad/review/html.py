@@ -112,6 +112,14 @@ def verdict_rows(rules: Sequence[Mapping]):
     return rows, attrs
 
 
+def verdict_table(rules: Sequence[Mapping]) -> str:
+    """The table of rule verdicts (report.json's ``rules``), failures first, each with its fixes and the
+    two points it was measured between (the review page's, and the live page's of ``opener-cad serve``)."""
+    rows, attrs = verdict_rows(rules)
+    return table(["status", "rule", "title", "severity", "value", "limit", "message and fixes", "parts",
+                  "measured between (mm)"], rows, attrs, numeric=(4,), table_id="rule-table")
+
+
 def design_page(source, images: Mapping[str, bytes], captions: Mapping[str, str], section_note: str,
                 drawing_svg: bytes, drawing_info: str, links: Mapping[str, str]) -> str:
     """``review/index.html`` of one design.
@@ -154,10 +162,7 @@ def design_page(source, images: Mapping[str, bytes], captions: Mapping[str, str]
 
     # --- rule verdicts
     if rules:
-        rows, attrs = verdict_rows(rules)
-        body.append("<section id=\"rules\"><h2>Design rules (failures first)</h2>"
-                    + table(["status", "rule", "title", "severity", "value", "limit", "message and fixes",
-                             "parts", "measured between (mm)"], rows, attrs, numeric=(4,), table_id="rule-table")
+        body.append("<section id=\"rules\"><h2>Design rules (failures first)</h2>" + verdict_table(rules)
                     + "</section>")
 
     # --- drawing
