@@ -9,38 +9,17 @@ Without chromium or Playwright the tests are skipped, unless OPENER_CAD_REQUIRE_
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
 
+from browser_helpers import CHROMIUM, FLAGS, artefacts_folder, browser_or_skip, watch_problems
 from review_helpers import FAILING, make_study
-
-CHROMIUM = "/usr/bin/chromium"
-#: Flags for a root session on a closed network (see docs/review.md): no sandbox, no GPU, and none of
-#: the browser's own background connections.
-FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync"]
-
-
-def _browser_or_skip():
-    required = os.environ.get("OPENER_CAD_REQUIRE_BROWSER") == "1"
-    missing = []
-    if not Path(CHROMIUM).is_file():
-        missing.append(f"{CHROMIUM} (Debian package chromium)")
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        missing.append("the playwright Python package")
-    if missing:
-        if required:
-            pytest.fail("browser tests required but missing: " + ", ".join(missing))
-        pytest.skip("no browser: " + ", ".join(missing))
 
 
 @pytest.fixture(scope="module")
 def browser():
-    _browser_or_skip()
+    browser_or_skip()
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
@@ -51,10 +30,7 @@ def browser():
 
 @pytest.fixture(scope="module")
 def artefacts(tmp_path_factory) -> Path:
-    where = os.environ.get("OPENER_CAD_TEST_ARTEFACTS")
-    folder = Path(where) if where else tmp_path_factory.mktemp("artefacts")
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
+    return artefacts_folder(tmp_path_factory)
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +41,7 @@ def pages(tmp_path_factory):
     from opener_cad.doe.report import write_study_report
     from opener_cad.pipeline import build_to_folder
 
-    _browser_or_skip()
+    browser_or_skip()
     root = tmp_path_factory.mktemp("pages")
     made = {}
 
@@ -86,19 +62,7 @@ def pages(tmp_path_factory):
 def open_page(browser, path: Path):
     """Load ``path``; returns (page, problems): console errors, page errors, failed or outside requests."""
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
-    problems = []
-    page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
-    page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-    page.on("requestfailed", lambda r: problems.append(f"failed request: {r.url} ({r.failure})"))
-
-    def route(r):
-        if r.request.url.split(":", 1)[0] in ("file", "data"):
-            r.continue_()
-        else:
-            problems.append(f"outside request: {r.request.url}")
-            r.abort()
-
-    page.route("**/*", route)
+    problems = watch_problems(page, lambda url: url.split(":", 1)[0] in ("file", "data"))
     page.goto(path.as_uri(), wait_until="load")
     return page, problems
 

@@ -29,7 +29,7 @@ def checked_name(name) -> str:
 def inside(out_dir: Path, *parts: str) -> Path:
     """``out_dir / parts``, refused unless it resolves to a path inside ``out_dir``."""
     root = Path(out_dir).resolve()
-    target = root.joinpath(*parts)
+    target = Path(out_dir).joinpath(*parts)
     resolved = target.resolve()
     if resolved == root or root not in resolved.parents:
         raise OutputError(str(target), f"outside the output folder {out_dir}")

@@ -17,7 +17,8 @@ const state = {
   exactValues: null, latestBuild: 0, viewer: null, started: false,
 };
 // what the browser test and the benchmark read
-window.openerLive = { closedMs: [], lastClosed: null, lastBuild: null, buildsDone: 0, mapsDrawn: 0, errors: [] };
+window.openerLive = { closedMs: [], lastClosed: null, lastBuild: null, buildsDone: 0, mapsDrawn: 0, errors: [],
+                      pixels: () => (state.viewer ? state.viewer.pixelStats() : null) };
 
 function connect() {
   const ws = new WebSocket(`ws://${location.host}/ws`);
