@@ -27,6 +27,7 @@ LAYERS = (
                   "opener_cad.forces")),
     ("orchestration", ("opener_cad.pipeline", "opener_cad.helper")),
     ("study", ("opener_cad.doe", "opener_cad.space")),
+    ("serve", ("opener_cad.serve",)),
     ("cli", ("opener_cad.cli",)),
 )
 

@@ -8,6 +8,7 @@ import json
 import math
 import subprocess
 import sys
+import textwrap
 import zipfile
 from pathlib import Path
 
@@ -309,3 +310,34 @@ def test_the_newest_build_supersedes_the_others_and_folders_keep_their_turn():
     conn.messages.append(("stop",))
     with pytest.raises(Stop):
         inbox.check()
+
+
+def test_a_discarded_helper_call_is_dropped_and_a_long_lived_helper_keeps_nothing():
+    """The kernel process's helper lives as long as the server: a superseded build's call is discarded
+    (Helper.discard) and its result dropped when it comes; answered calls keep neither args nor results."""
+    code = textwrap.dedent("""
+        import json, time
+        from opener_cad import helper as H
+        H.allow_fork()
+        h = H.Helper.start()
+        if h is None:
+            print(json.dumps(None)); raise SystemExit
+        slow = h.submit(time.sleep, 0.3)
+        h.discard(slow)
+        fast = h.submit(divmod, 7, 2)
+        answer = h.result(fast)
+        late = h.submit(divmod, 9, 4)
+        time.sleep(0.5)  # its result is in the pipe before the caller gives up on it
+        h.discard(late)
+        again = h.result(h.submit(divmod, 11, 3))
+        print(json.dumps({"answer": answer, "again": again, "results": len(h._results),
+                          "discarded": sorted(h._discarded), "calls": [c is None for c in h._calls]}))
+        h.close()
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    if out is None:
+        pytest.skip("one core: no helper")
+    assert out["answer"] == [3, 1] and out["again"] == [3, 2]
+    assert out["results"] == 0 and out["discarded"] == [] and out["calls"] == [True] * 4

@@ -43,7 +43,8 @@ def closed_text(page, key: str) -> str:
 def exact_built(page, timeout=300_000):
     """Wait for the exact build of the page's current design to be shown."""
     page.wait_for_function("""() => { const l = window.openerLive;
-        return l.lastBuild && l.lastClosed && l.buildsDone > 0 && !document.getElementById('exact').classList.contains('stale')
+        return l.lastBuild && l.lastClosed && l.modelBuild === l.lastBuild.build_id
+            && !document.getElementById('exact').classList.contains('stale')
             && Object.keys(l.lastClosed.values).every(k => l.lastBuild.values[k] === l.lastClosed.values[k]); }""",
                            timeout=timeout)
 

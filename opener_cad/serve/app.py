@@ -93,23 +93,13 @@ class Client:
             if message is None:
                 return
             try:
-                await self.ws.send_str(json.dumps(message, allow_nan=False, default=_jsonable))
+                await self.ws.send_str(_dumps(message))
             except (ConnectionError, RuntimeError):
                 return
 
     async def close(self) -> None:
         self.outbox.put_nowait(None)
         await self.writer
-
-
-def _jsonable(value):
-    import numpy as np
-
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not JSON")
 
 
 class LiveApp:
@@ -314,27 +304,15 @@ class LiveApp:
 
     async def api_build(self, request: web.Request) -> web.Response:
         body = await self._json(request)
-        try:
-            design = self.design_of(body)
-            return _ok(await self.builds.build(design))
-        except BuildSuperseded as exc:
-            return web.json_response({"error": error_line(exc)}, status=409)
-        except OpenerError as exc:
-            return _error(exc)
+        return await _answer(lambda: self.builds.build(self.design_of(body)))
 
     async def api_save(self, request: web.Request) -> web.Response:
         body = await self._json(request)
-        try:
-            return _ok(await self.save(body))
-        except OpenerError as exc:
-            return _error(exc)
+        return await _answer(lambda: self.save(body))
 
     async def api_build_folder(self, request: web.Request) -> web.Response:
         body = await self._json(request)
-        try:
-            return _ok(await self.build_folder(body))
-        except OpenerError as exc:
-            return _error(exc)
+        return await _answer(lambda: self.build_folder(body))
 
     async def api_model(self, request: web.Request) -> web.Response:
         try:
@@ -383,21 +361,34 @@ class LiveApp:
                         "path": str(self.settings.watch)})
 
 
+def _dumps(data) -> str:
+    """JSON of a message or an answer: numpy numbers as numbers, NaN and infinities as null."""
+    from ..rules.records import jsonable
+
+    return json.dumps(jsonable(data), allow_nan=False)
+
+
 def _ok(data: dict) -> web.Response:
-    return web.json_response(data, dumps=lambda d: json.dumps(d, allow_nan=False, default=_jsonable))
+    return web.json_response(data, dumps=_dumps)
 
 
 def _error(exc: OpenerError) -> web.Response:
-    return web.json_response({"error": error_line(exc), "parameter": getattr(exc, "parameter", None)}, status=400)
+    """400 with the CLI's line (409 for a build a newer request superseded)."""
+    return web.json_response({"error": error_line(exc), "parameter": getattr(exc, "parameter", None)},
+                             status=409 if isinstance(exc, BuildSuperseded) else 400)
 
 
 def _bad(message: str) -> web.HTTPBadRequest:
     return web.HTTPBadRequest(text=json.dumps({"error": message}), content_type="application/json")
 
 
-async def _answer(compute: Callable[[], dict]) -> web.Response:
+async def _answer(compute: Callable) -> web.Response:
+    """``compute()`` (a value, or an awaitable of one) as the answer; an :class:`OpenerError` as its line."""
+    import inspect
+
     try:
-        return _ok(compute())
+        result = compute()
+        return _ok(await result if inspect.isawaitable(result) else result)
     except OpenerError as exc:
         return _error(exc)
 

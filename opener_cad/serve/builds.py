@@ -54,6 +54,7 @@ class Kernel:
         self.process = None
         self.conn = None
         self.stopping = False
+        self.ready = False  # the process said it is warm (until then it holds nothing worth a clean stop)
         self.started_at = 0.0
 
     def start(self) -> None:
@@ -77,10 +78,20 @@ class Kernel:
                 message = conn.recv()
             except (EOFError, OSError):
                 break
-            self.loop.call_soon_threadsafe(self.on_message, message)
+            self.ready = self.ready or message[0] == "ready"
+            if not self._post(self.on_message, message):
+                break
         process.join()
         if not self.stopping:
-            self.loop.call_soon_threadsafe(self.on_exit, process.exitcode)
+            self._post(self.on_exit, process.exitcode)
+
+    def _post(self, fn, arg) -> bool:
+        """Run ``fn(arg)`` in the event loop; False once the loop is closed (the server stopped)."""
+        try:
+            self.loop.call_soon_threadsafe(fn, arg)
+        except RuntimeError:
+            return False
+        return True
 
     def send(self, message: tuple) -> None:
         try:
@@ -94,7 +105,7 @@ class Kernel:
         if self.process is None:
             return
         self.send(("stop",))
-        self.process.join(timeout)
+        self.process.join(timeout if self.ready else 0.0)  # one still importing is killed at once
         if self.process.is_alive():
             self.process.kill()
             self.process.join()

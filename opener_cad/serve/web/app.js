@@ -302,6 +302,7 @@ async function loadModel(msg) {
     $("viewer-note").textContent = seed
       ? `red: the seed-baffle clearance, ${fmt(seed.value)} mm between its two points (${seed.status})` : "";
     window.openerLive.buildsDone += 1;
+    window.openerLive.modelBuild = msg.build_id;
   } catch (error) {
     $("viewer-note").textContent = `no 3-D view: ${error.message}`;
     window.openerLive.errors.push(String(error));

@@ -18,6 +18,7 @@ export class Viewer {
     this.scene.background = new THREE.Color(BACKGROUND);
     const pmrem = new THREE.PMREMGenerator(this.renderer);
     this.scene.environment = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
+    this.scene.environmentIntensity = 0.6;
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d6e63, 0.6));
     const sun = new THREE.DirectionalLight(0xffffff, 1.2);
     sun.position.set(0.4, 1.0, 0.6);
@@ -50,6 +51,12 @@ export class Viewer {
       this.model.traverse((o) => { if (o.geometry) o.geometry.dispose(); if (o.material) o.material.dispose(); });
     }
     this.model = gltf.scene;
+    // opener.glb holds the STEP colours as they are displayed (sRGB numbers) in glTF's linear factors:
+    // read them as sRGB, so that each part shows its STEP colour
+    this.model.traverse((o) => {
+      if (o.material && o.material.color) o.material.color.setRGB(o.material.color.r, o.material.color.g,
+                                                                   o.material.color.b, THREE.SRGBColorSpace);
+    });
     this.scene.add(this.model);
     if (!this.soil) this.addSoil();
     this.mark(markers || []);
@@ -78,7 +85,7 @@ export class Viewer {
       const material = new THREE.MeshBasicMaterial({ color: main ? MARK.main : MARK.other, depthTest: false });
       const points = m.points_gltf.map((p) => new THREE.Vector3(...p));
       for (const p of points) {
-        const dot = new THREE.Mesh(new THREE.SphereGeometry(0.0022, 16, 12), material);
+        const dot = new THREE.Mesh(new THREE.SphereGeometry(0.003, 16, 12), material);
         dot.position.copy(p);
         dot.renderOrder = 10;
         this.marks.add(dot);
