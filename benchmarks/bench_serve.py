@@ -36,6 +36,7 @@ import sys
 import tempfile
 import time
 import urllib.request
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 CLI = str(Path(sys.executable).with_name("opener-cad"))
@@ -129,6 +130,7 @@ BROWSER_MOVES = """async (moves) => {
 
 
 def main() -> None:
+    sys.stdout.reconfigure(line_buffering=True)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--builds", type=int, default=100)
     parser.add_argument("--moves", type=int, default=40)
@@ -162,7 +164,9 @@ def main() -> None:
                   f"{info['seconds']:.2f} s); helper on the second core: {info['helper']}")
             page.wait_for_function("() => window.openerLive && window.openerLive.buildsDone > 0", timeout=600_000)
 
-            server_ms, trip_ms, map_ms = asyncio.run(closed_forms(url, args.moves))
+            # in a thread of its own: Playwright's sync API runs an event loop in this one
+            with ThreadPoolExecutor(1) as pool:
+                server_ms, trip_ms, map_ms = pool.submit(asyncio.run, closed_forms(url, args.moves)).result()
             print(f"\n2. closed forms, server side (ms): {stats(server_ms)} -- target < 50 ms")
             print(f"   round trip over the WebSocket (ms): {stats(trip_ms)}")
             print(f"   the map recomputed (a parameter off its axes moved), server side (ms): {stats(map_ms)}")
@@ -183,6 +187,11 @@ def main() -> None:
                     for stage, seconds in payload["stages"].items():
                         stages.setdefault(stage, []).append(seconds)
                 rss.append(status(kernel)["rss"])
+                if (i + 1) % 10 == 0:  # progress, so that a run cut short still tells something
+                    cpu_now = {name: status(pid)["cpu"] - first[name]["cpu"] for name, pid in procs.items()}
+                    print(f"   ... {i + 1} builds: last {payload['seconds']:.2f} s, kernel RSS {rss[-1]:.0f} MiB, CPU so "
+                          f"far " + ", ".join(f"{k} {v:.1f} s" for k, v in cpu_now.items()) + f"; load {load()}",
+                          flush=True)
             last = {name: status(pid) for name, pid in procs.items()}
             cpu = {name: (last[name]["cpu"] - first[name]["cpu"]) / args.builds for name in procs}
             print(f"\n3. exact rebuilds on the warm kernel ({args.builds}, distinct designs, one at a time):")

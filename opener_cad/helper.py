@@ -54,7 +54,7 @@ class Helper:
     def __init__(self, pid: int, to_child: int, from_child: int):
         self.pid = pid
         self._to_child, self._from_child = to_child, from_child
-        self._calls: list[tuple[Callable, tuple]] = []
+        self._calls: list[tuple[Callable, tuple] | None] = []  # None: answered or discarded
         self._results: dict[int, tuple[bool, Any]] = {}
         self._discarded: set[int] = set()  # calls whose result is dropped when it comes
         self._broken = False

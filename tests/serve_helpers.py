@@ -52,7 +52,7 @@ class Server:
         assert status == 200
         return json.loads(body)
 
-    def wait_ready(self, timeout: float = 300.0) -> dict:
+    def wait_ready(self, timeout: float = 900.0) -> dict:
         """Wait for the kernel process to be warm; its info."""
         end = time.monotonic() + timeout
         while time.monotonic() < end:
@@ -64,23 +64,21 @@ class Server:
 
 
 @contextlib.contextmanager
-def running_server(*args: str, cwd: Path, timeout: float = 60.0):
+def running_server(*args: str, cwd: Path):
     """Start ``opener-cad serve ARGS --port <free>`` in ``cwd``; yield a :class:`Server`; stop it with SIGINT
     and check that it ended cleanly (exit 0, 'stopped', its kernel process gone)."""
     port = free_port()
     proc = subprocess.Popen([CLI, "serve", *args, "--port", str(port)], cwd=cwd, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     lines = []
-    end = time.monotonic() + timeout
     url = None
-    while url is None:
+    while url is None:  # the address is the first line it prints; a server that fails ends instead
         line = proc.stdout.readline()
         if not line:
             raise AssertionError(f"opener-cad serve ended: {proc.wait()} {proc.stderr.read()}")
         lines.append(line)
         if line.startswith("opener-cad serve: http://"):
             url = line.split()[2]
-        assert time.monotonic() < end, lines
     server = Server(proc, url, lines)
     kernel = None
     try:

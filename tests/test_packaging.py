@@ -83,7 +83,11 @@ def test_the_wheel_builds_without_a_warning_and_holds_the_decks_and_data(built):
     names = set(zipfile.ZipFile(wheel).namelist())
     expected = {"opener_cad/decks/default.toml", "opener_cad/decks/examples/strict.toml",
                 "opener_cad/soils/default.toml",
-                "opener_cad/data/bbd_table3.csv", "opener_cad/cli/__main__.py", "opener_cad/mesh/remesh.py"}
+                "opener_cad/data/bbd_table3.csv", "opener_cad/cli/__main__.py", "opener_cad/mesh/remesh.py",
+                # the live page of opener-cad serve and its JavaScript (copied by tools/web_assets.py, docs/serve.md)
+                "opener_cad/serve/web/index.html", "opener_cad/serve/web/app.js", "opener_cad/serve/web/style.css",
+                "opener_cad/serve/web/vendor/files.json", "opener_cad/serve/web/vendor/three__build__three.module.js",
+                "opener_cad/serve/web/vendor/three__LICENSE.txt"}
     assert expected <= names, sorted(expected - names)
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "opener_cad").rglob("*.py")}
     assert modules <= names, sorted(modules - names)

@@ -29,9 +29,13 @@ BAD_VALUES = [("disk_diameter", "344 kg"), ("disk_diameter", "900 mm"), ("disk_a
 
 def cli_error(key: str, value: str) -> str:
     """The CLI's one line for ``--key value`` (opener-cad check refuses it before building)."""
-    done = subprocess.run(CLI + ["check", f"--{key.replace('_', '-')}", value], capture_output=True, text=True)
-    assert done.returncode == 2, done.stderr
-    (line,) = done.stderr.strip().splitlines()
+    from typer.testing import CliRunner
+
+    from opener_cad.cli import app
+
+    result = CliRunner().invoke(app, ["check", f"--{key.replace('_', '-')}", value])
+    assert result.exit_code == 2, result.output
+    (line,) = result.stderr.strip().splitlines()
     return line
 
 
@@ -341,3 +345,28 @@ def test_a_discarded_helper_call_is_dropped_and_a_long_lived_helper_keeps_nothin
         pytest.skip("one core: no helper")
     assert out["answer"] == [3, 1] and out["again"] == [3, 2]
     assert out["results"] == 0 and out["discarded"] == [] and out["calls"] == [True] * 4
+
+
+def test_the_live_build_on_one_core_gives_the_checkers_verdicts_and_is_dropped_when_superseded(default_build):
+    """live_build without a helper (a one-core machine): the verdicts of check_build on the same build, the
+    furrow of the build; a check() that raises between two stages stops it there."""
+    from opener_cad.rules import check_build
+    from opener_cad.serve.kernel import Superseded, live_build
+
+    stages = []
+    built = live_build(default_build.design, stage=stages.append)
+    assert built.payload["rules"] == [v.to_dict() for v in check_build(default_build).verdicts]
+    assert built.payload["furrow"] == default_build.furrow.to_report()
+    assert stages == ["kernel", "meshing", "measures", "verdicts", "model"] and not built.payload["helper"]
+    assert built.glb[:4] == b"glTF"
+    calls = []
+
+    def newer_after_the_kernel():
+        calls.append(1)
+        if len(calls) == 2:
+            raise Superseded()
+
+    stages.clear()
+    with pytest.raises(Superseded):
+        live_build(default_build.design.replace(disk_angle=14), check=newer_after_the_kernel, stage=stages.append)
+    assert stages == ["kernel", "meshing"]  # dropped after the first part's mesh

@@ -156,7 +156,7 @@ def test_build_writes_a_whole_build_folder_and_offers_its_step_and_stls(server, 
     assert server.get(built["review"])[0] == 200 and server.get(f"/files/folder1/report.json")[0] == 200
     status, again = server.post("/api/build-folder", {"values": {}, "name": "folder1"})
     assert status == 400 and "exists already" in again["error"]
-    for name in ("../..", "../escape", "/tmp/x"):
+    for name in ("../..", "../escape", "/etc/x"):
         status, body = server.post("/api/build-folder", {"values": {}, "name": name})
         assert status == 400 and body["parameter"] == "name"
         assert server.post("/api/save", {"values": {}, "name": name})[0] == 400

@@ -49,6 +49,9 @@ def main() -> int:
                 name = flat_name(package, path)
                 shutil.copyfile(source / path, stage / name)
                 table["files"][f"{package}/{path}"] = name
+        note = VENDOR / "README.txt"  # the one file of vendor/ kept in git
+        if note.is_file():
+            shutil.copyfile(note, stage / note.name)
         (stage / "files.json").write_text(json.dumps(table, indent=2) + "\n", encoding="utf-8")
         old = VENDOR.with_name(".vendor.old")
         if VENDOR.exists():

@@ -116,7 +116,7 @@ def live_build(design, deck=None, tolerances: Tolerances = DEFAULT_TOLERANCES, h
     from ..report import part_figures
     from ..review.gltf import glb_bytes, to_gltf_frame
     from ..review.html import verdict_table
-    from ..rules import check_build_measured
+    from ..rules import check_build_measured, solid_measures
 
     started = time.perf_counter()
     times: dict[str, float] = {}
@@ -142,8 +142,8 @@ def live_build(design, deck=None, tolerances: Tolerances = DEFAULT_TOLERANCES, h
         if call is not None:
             helper_meshes, solid = helper.result(call)
             call = None
-        else:
-            helper_meshes, solid = _helper_work(design, tolerances, ())
+        else:  # one core: the measures here, on the parts built above
+            helper_meshes, solid = {}, solid_measures(design, parts, tolerances)
     except BaseException:
         if call is not None:
             helper.discard(call)
