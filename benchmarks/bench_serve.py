@@ -89,10 +89,21 @@ async def closed_forms(url: str, moves: int) -> tuple[list, list, list]:
     async with aiohttp.ClientSession() as session:
         async with session.ws_connect(url.replace("http://", "ws://") + "ws") as ws:
             await ws.receive()  # hello
+
+            async def answered(kinds: set) -> None:
+                while kinds:
+                    kinds.discard(json.loads((await ws.receive()).data)["type"])
+
+            # the first message draws the page's first map: wait for both answers before timing
+            values = {"disk_angle": "11.95 deg", "depth": "34.8 mm"}
+            await ws.send_str(json.dumps({"type": "design", "seq": -1, "values": values, "build": False,
+                                          "map": {"x": "disk_angle", "y": "disk_diameter"}}))
+            await answered({"closed", "map"})
             for i in range(moves):
                 for key, value in (("disk_angle", f"{12.0 + 0.05 * i:.2f} deg"), ("depth", f"{35 + 0.2 * i:.1f} mm")):
+                    values[key] = value  # φ on the map's axis moves the point; the depth redraws the map
                     started = time.perf_counter()
-                    await ws.send_str(json.dumps({"type": "design", "seq": i, "values": {key: value}, "build": False,
+                    await ws.send_str(json.dumps({"type": "design", "seq": i, "values": values, "build": False,
                                                   "map": {"x": "disk_angle", "y": "disk_diameter"}}))
                     while True:
                         msg = json.loads((await ws.receive()).data)

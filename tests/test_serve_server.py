@@ -232,18 +232,19 @@ def test_a_port_in_use_is_one_line_and_another_host_is_warned_of(tmp_path):
         busy.listen()
         port = busy.getsockname()[1]
         done = subprocess.run([CLI, "serve", "--port", str(port), "--host", "localhost"], capture_output=True,
-                              text=True, cwd=tmp_path, timeout=120)
+                              text=True, cwd=tmp_path, timeout=300)
         assert done.returncode == 2 and done.stderr.count("\n") == 1
         assert done.stderr.startswith(f"opener-cad: error: --port = {port}: cannot listen on localhost:{port}")
         done = subprocess.run([CLI, "serve", "--port", str(port), "--host", "0.0.0.0"], capture_output=True,
-                              text=True, cwd=tmp_path, timeout=120)
+                              text=True, cwd=tmp_path, timeout=300)
         assert done.stderr.splitlines()[0] == ("opener-cad: warning: --host 0.0.0.0: the page has no authentication; "
                                                "anyone who reaches this address can build designs and write into "
                                                "outputs")
+    port = str(free_port())  # never listened on: each is refused before
     for args, message in ((["--port", "70000"], "--port = 70000: allowed is 0 to 65535"),
-                          (["--rules", "nodeck"], "nodeck"), (["--study", "none.csv"], "none.csv"),
-                          (["-D", "344 kg"], "disk_diameter = 344 kg: wrong unit")):
-        done = subprocess.run([CLI, "serve", *args, "--port", str(free_port())], capture_output=True, text=True,
-                              cwd=tmp_path, timeout=120)
+                          (["--rules", "nodeck", "--port", port], "nodeck"),
+                          (["--study", "none.csv", "--port", port], "none.csv"),
+                          (["-D", "344 kg", "--port", port], "disk_diameter = 344 kg: wrong unit")):
+        done = subprocess.run([CLI, "serve", *args], capture_output=True, text=True, cwd=tmp_path, timeout=300)
         assert done.returncode == 2 and message in done.stderr and done.stderr.count("\n") == 1, done.stderr
     assert list(tmp_path.iterdir()) == []

@@ -2,9 +2,10 @@
 
 The server spawns it (:class:`opener_cad.serve.builds.Kernel`) when it starts. It imports the
 libraries, forks a :class:`~opener_cad.helper.Helper` for the second core before its first kernel
-operation (the one moment a fork is safe, see opener_cad/helper.py), freezes the garbage
-collector's view of everything imported (:func:`gc.freeze`: the collector no longer walks the
-million-odd objects of OCP, VTK and scipy after every build) and says it is ready. Then it runs the
+operation (the one moment a fork is safe, see opener_cad/helper.py), having frozen the garbage
+collector's view of everything imported first (:func:`gc.freeze`: neither process's collector walks
+the million-odd objects of OCP, VTK and scipy after every build, nor writes to the pages the fork
+shares), and says it is ready. Then it runs the
 jobs of its pipe one at a time:
 
 - ``("build", id, design)``: the live build (:func:`live_build`). Between its stages it reads the
@@ -190,9 +191,9 @@ def kernel_main(conn, deck, tolerances: Tolerances, server_pid: int) -> None:
     started = time.perf_counter()
     for name in WARM_LIBRARIES:
         importlib.import_module(name)
+    gc.freeze()  # before the fork, so that neither process's collector writes to the pages they share
     allow_fork()
     helper = Helper.start()  # before any kernel operation: see opener_cad/helper.py
-    gc.freeze()
     conn.send(("ready", {"seconds": time.perf_counter() - started, "helper": helper is not None,
                          "pid": os.getpid(), "helper_pid": helper.pid if helper is not None else None}))
     inbox = Inbox(conn)
