@@ -24,7 +24,7 @@ LAYERS = (
                 "opener_cad.exporters")),
     ("build", ("opener_cad.build",)),
     ("analysis", ("opener_cad.rules", "opener_cad.dem", "opener_cad.report", "opener_cad.review",
-                  "opener_cad.forces")),
+                  "opener_cad.forces", "opener_cad.workshop")),
     ("orchestration", ("opener_cad.pipeline", "opener_cad.helper")),
     ("study", ("opener_cad.doe", "opener_cad.space")),
     ("cli", ("opener_cad.cli",)),
