@@ -47,6 +47,7 @@ REPORT_JSON = "report.json"
 REPORT_MD = "report.md"
 DESIGN_FILE = "design.toml"
 REVIEW_DIR = "review"
+WORKSHOP_DIR = "workshop"
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,7 @@ class BuildOutputs:
     manifest: dict  # manifest.json
     report: dict  # report.json
     review: dict[str, bytes] | None = None  # the files of review/, when asked for (they hold furrow.png)
+    workshop: dict[str, bytes] | None = None  # the files of workshop/, when asked for
 
     @property
     def design(self) -> Design:
@@ -67,20 +69,21 @@ class BuildOutputs:
 
 def build_outputs(design: Design, tolerances: Tolerances = DEFAULT_TOLERANCES, units: str = "mm",
                   rules: bool | Deck = True, max_edge: float | None = None,
-                  step_parts: bool = False, review: bool = False) -> BuildOutputs:
+                  step_parts: bool = False, review: bool = False, workshop: bool = False) -> BuildOutputs:
     """Build ``design``, check it, and assemble its manifest and report (no files).
 
     ``rules``: True checks the default deck, a :class:`~opener_cad.rules.Deck` checks that
     deck, False checks none. The checker measures the parts and meshes built here (nothing
     is built twice). ``step_parts`` lists a STEP file per part in the manifest. ``review``
-    makes the files of ``review/`` too (:func:`opener_cad.review.make_review`).
+    makes the files of ``review/`` too (:func:`opener_cad.review.make_review`), ``workshop`` those of
+    ``workshop/`` (:func:`opener_cad.workshop.folder.make_workshop`, the general tolerances of the deck).
     """
-    return _build_outputs(design, tolerances, units, rules, max_edge, step_parts, review, None)[0]
+    return _build_outputs(design, tolerances, units, rules, max_edge, step_parts, review, None, workshop)[0]
 
 
 def _build_outputs(design: Design, tolerances: Tolerances, units: str, rules: bool | Deck,
                    max_edge: float | None, step_parts: bool, review: bool,
-                   helper: Helper | None) -> tuple[BuildOutputs, int | None]:
+                   helper: Helper | None, workshop: bool = False) -> tuple[BuildOutputs, int | None]:
     """:func:`build_outputs`, with the solids' measures and the furrow picture sent to ``helper``
     (if not None); (outputs, the helper's call that renders furrow.png, or None)."""
     from .dem.manifest import build_manifest, part_files
@@ -109,7 +112,25 @@ def _build_outputs(design: Design, tolerances: Tolerances, units: str, rules: bo
 
         png = furrow_png(result) if picture is None else helper.result(picture)
         review_files = make_review(source_from_build(result, report, png)).files
-    return BuildOutputs(result, checks, files, build_manifest(result, files), report, review_files), picture
+    workshop_files = None
+    if workshop:
+        from .workshop.folder import make_workshop, source_from_report
+
+        source = source_from_report(result.design, result.parts.layout, dict(result.parts.items()), report,
+                                    general_tolerance(rules))
+        workshop_files = make_workshop(source).files
+    return (BuildOutputs(result, checks, files, build_manifest(result, files), report, review_files, workshop_files),
+            picture)
+
+
+def general_tolerance(rules: bool | Deck | None) -> str:
+    """The general tolerance class of the workshop drawings: the deck's (``rules``: a deck, or True or None
+    for the default deck), ISO 2768-m when built without rules."""
+    from .rules.deck import GENERAL_TOLERANCE, load_deck
+
+    if rules is False:
+        return GENERAL_TOLERANCE
+    return (rules if isinstance(rules, Deck) else load_deck()).general_tolerance
 
 
 def furrow_png(result: BuildResult) -> bytes:
@@ -150,6 +171,8 @@ def _write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool, helper: He
                            else furrow_png(result) if picture is None else helper.result(picture))
         if outputs.review is not None:
             write_into_folder(stage / REVIEW_DIR, outputs.review)
+        if outputs.workshop is not None:
+            write_into_folder(stage / WORKSHOP_DIR, outputs.workshop)
         write_text_atomic(stage / DESIGN_FILE, result.design.to_toml())
         write_text_atomic(stage / REPORT_MD, report_markdown(outputs.report))
         write_text_atomic(stage / REPORT_JSON, json.dumps(outputs.report, indent=2) + "\n")
@@ -158,7 +181,7 @@ def _write_outputs(outputs: BuildOutputs, out_dir: Path, force: bool, helper: He
 
 def build_to_folder(design: Design, out_dir: Path, *, force: bool = False, tolerances: Tolerances | None = None,
                     units: str = "mm", rules: bool | Deck = True, max_edge: float | None = None,
-                    step_parts: bool = False, review: bool = False) -> BuildOutputs:
+                    step_parts: bool = False, review: bool = False, workshop: bool = False) -> BuildOutputs:
     """Build ``design`` into ``out_dir`` (see :func:`build_outputs` for the options).
 
     With ``review``, the review is made before anything is written, so a review that fails
@@ -170,7 +193,7 @@ def build_to_folder(design: Design, out_dir: Path, *, force: bool = False, toler
     check_writable_target(Path(out_dir), force)  # fail before the expensive build
     with _helper(("cadquery",)) as helper:  # the helper needs no trimesh: this process loads it after the fork
         outputs, picture = _build_outputs(design, tolerances or DEFAULT_TOLERANCES, units, rules, max_edge,
-                                          step_parts, review, helper)
+                                          step_parts, review, helper, workshop)
         _write_outputs(outputs, Path(out_dir), force, helper, picture)
     return outputs
 
@@ -277,6 +300,22 @@ def review_build_folder(folder: Path, force: bool = False) -> tuple[Path, dict[s
     target = Path(folder) / REVIEW_DIR
     check_writable_target(target, force)
     files = make_review(source).files
+    write_folder(target, files, force=force)
+    return target, files
+
+
+def workshop_build_folder(folder: Path, force: bool = False, deck: Deck | None = None) -> tuple[Path, dict[str, bytes]]:
+    """Write ``folder/workshop/`` from what a build wrote into ``folder`` (the exact solids of opener.step, the
+    design, the report's exact masses; nothing is built again), with the general tolerances of ``deck``
+    (default: the default deck's); returns (the folder, its files). All or nothing, as the review's."""
+    from .exporters.atomic import check_writable_target, write_folder
+    from .workshop.folder import make_workshop, source_from_report
+
+    source = read_build_folder(Path(folder))  # refuse a folder that is no build first
+    target = Path(folder) / WORKSHOP_DIR
+    check_writable_target(target, force)
+    files = make_workshop(source_from_report(source.design, source.layout, source.solids, source.report,
+                                             general_tolerance(deck))).files
     write_folder(target, files, force=force)
     return target, files
 

@@ -87,6 +87,9 @@ def build_report(result: BuildResult, checks: CheckResult | None, files: dict) -
     }
     if checks is not None:
         report["rules"] = [v.to_dict() for v in checks.verdicts]
+    from .workshop.bom import bom_of_parts
+
+    report["bom"] = bom_of_parts(result.parts, {name: result.mass[name].mass_kg for name in result.parts})
     return report
 
 
@@ -103,6 +106,8 @@ def cell_text(v, digits: int = 4) -> str:
 
 def report_markdown(report: dict) -> str:
     """report.json rendered for people."""
+    from .workshop.bom import HEADINGS as BOM_HEADINGS, bom_rows_text
+
     out = [f"# Opener design `{report['design']}`", "",
            f"opener-cad {report['tool']['version']}, {report['created']}. Frame: {report['geometry']['frame']}.", ""]
     out += ["## Parameters", "", "| parameter | value | unit | description |", "|---|---:|---|---|"]
@@ -151,5 +156,11 @@ def report_markdown(report: dict) -> str:
             out.append(f"- `{r['id']}`{parts}{where}: {r.get('message', '')}")
             for f in r.get("fixes", []):
                 out.append(f"  - fix: {f['text']}")
+    if report.get("bom"):
+        out += ["", "## Bill of materials", "", "| " + " | ".join(BOM_HEADINGS) + " |",
+                "|---:|---|---:|---|---|---:|---:|---|---|"]
+        out += ["| " + " | ".join(cells) + " |" for cells in bom_rows_text(report["bom"])]
+        out += ["", "Masses exact (OCCT, steel 7865 kg/m³, as the parts above); inferred rows are what the holes "
+                    "and the bore imply (`opener-cad workshop`, docs/workshop.md)."]
     out += ["", "## Conventions", ""] + [f"- {c}" for c in report["conventions"]]
     return "\n".join(out) + "\n"

@@ -13,7 +13,7 @@ import sys
 import typer
 
 from ..errors import OpenerError
-from . import build, dem, doe, review, rules, space
+from . import build, dem, doe, review, rules, space, workshop
 from .common import new_typer
 
 app = new_typer("Parametric CAD, design rules and DEM export for the double-disk furrow opener.",
@@ -30,7 +30,7 @@ def _root() -> None:
 
 
 #: Every command group, in the order of ``opener-cad --help``.
-GROUPS = (build.group, review.group, rules.check_group, rules.group, space.group, dem.group, doe.group)
+GROUPS = (build.group, review.group, workshop.group, rules.check_group, rules.group, space.group, dem.group, doe.group)
 
 for _group in GROUPS:
     _group.register(app)

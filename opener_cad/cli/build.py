@@ -20,13 +20,17 @@ def build_command(
     output: BuildFolderOptions = BuildFolderOptions(),
     rules: RulesOption = None,
     review: Annotated[bool, typer.Option("--review", help="also write review/ (see 'opener-cad review')")] = False,
+    workshop: Annotated[bool, typer.Option(
+        "--workshop", help="also write workshop/: part drawings, DXF cutting files, bom.csv "
+                           "(see 'opener-cad workshop')")] = False,
 ) -> None:
     """Build the opener: STL and OBJ per part, the STEP assembly, manifest.json, furrow.png, report.json, report.md.
 
     The design-rule verdicts go into the report; failed rules do not change the exit code
-    (use 'opener-cad check' for that). With --review, the folder holds review/ too.
+    (use 'opener-cad check' for that). With --review, the folder holds review/ too; with --workshop, workshop/.
     """
-    target, outputs = run_guarded(lambda: output.build(design, review=review, rules=rule_deck(rules)))
+    target, outputs = run_guarded(lambda: output.build(design, review=review, workshop=workshop,
+                                                       rules=rule_deck(rules)))
     report = outputs.report
     fr = report["furrow"]
     typer.echo(f"wrote {target}/: {len(report['parts'])} parts as STL ({output.units}) and OBJ, opener.step, "
@@ -43,6 +47,10 @@ def build_command(
         from .review import review_summary
 
         typer.echo(review_summary(target / "review", outputs.review))
+    if outputs.workshop is not None:
+        from .workshop import workshop_summary
+
+        typer.echo(workshop_summary(target / "workshop", outputs.workshop))
 
 
 def furrow_text(design, result, fmt: str) -> str:

@@ -205,6 +205,16 @@ def design_page(source, images: Mapping[str, bytes], captions: Mapping[str, str]
                 + "<p class=\"note\">Volumes and masses from OCCT on the exact solids (steel, "
                   "7865 kg/m³); the meshes are the exported STL files.</p></section>")
 
+    if report.get("bom"):
+        from ..workshop.bom import HEADINGS, bom_rows_text
+
+        cells = [[escape(c) for c in row] for row in bom_rows_text(report["bom"])]
+        body.append("<section id=\"bom\"><h2>Bill of materials</h2>"
+                    + table(list(HEADINGS), cells, numeric=(0, 2, 5, 6), table_id="bom-table")
+                    + "<p class=\"note\">Masses exact, as the parts above; inferred rows are what the flange's "
+                      "holes (ISO 273) and the disks' bores imply. Drawings, cutting files and bom.csv: "
+                      "<code>opener-cad workshop</code>.</p></section>")
+
     g = report["geometry"]
     header = [f"D {d.disk_diameter:g} mm, φ {d.disk_angle:g}°, β {d.convergence_angle:g}°, "
               f"h {d.depth:g} mm · opener-cad {escape(str(report['tool']['version']))} · built "

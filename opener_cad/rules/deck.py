@@ -38,7 +38,11 @@ FORMAT_VERSION = 1
 SEVERITIES = ("error", "warning", "info")
 RULE_KEYS = ("id", "title", "measure", "min", "max", "severity", "source", "rationale", "enabled")
 OVERRIDE_KEYS = ("title", "min", "max", "severity", "source", "rationale", "enabled")
-TOP_KEYS = ("format", "name", "extends", "disable", "rule", "override", "description")
+TOP_KEYS = ("format", "name", "extends", "disable", "rule", "override", "description", "general_tolerance")
+#: The general tolerances of the workshop drawings when a deck names none (ISO 2768-1, class m),
+#: and the classes a deck may name: ISO 2768-1's f, m, c, v, optionally with ISO 2768-2's H, K, L.
+GENERAL_TOLERANCE = "ISO 2768-m"
+GENERAL_TOLERANCE_PATTERN = re.compile(r"ISO 2768-[fmcv][HKL]?")
 ID_PATTERN = re.compile(r"[a-z0-9][a-z0-9_.\-]{0,79}")
 
 #: The folder of the decks shipped with opener-cad (rules/ at the top of the repository).
@@ -86,6 +90,7 @@ class Deck:
     path: str
     rules: tuple[Rule, ...]
     chain: tuple[str, ...] = field(default=())  # the files read, base first
+    general_tolerance: str = GENERAL_TOLERANCE  # for dimensions without their own (the workshop drawings)
 
     def rule(self, rule_id: str) -> Rule:
         for r in self.rules:
@@ -213,8 +218,12 @@ def _load(path: Path, seen: tuple[str, ...]) -> Deck:
     name = data.get("name", path.stem)
     if not isinstance(name, str):
         err("name: expected a string", lines.top("name"))
+    general = data.get("general_tolerance", base.general_tolerance if base else GENERAL_TOLERANCE)
+    if not isinstance(general, str) or not GENERAL_TOLERANCE_PATTERN.fullmatch(general):
+        err(f"general_tolerance = {general!r}: expected an ISO 2768 class such as \"ISO 2768-m\" or "
+            "\"ISO 2768-mK\" (f, m, c or v; then H, K or L)", lines.top("general_tolerance"))
     chain = (base.chain if base else ()) + (where,)
-    return Deck(name=name, path=where, rules=tuple(rules), chain=chain)
+    return Deck(name=name, path=where, rules=tuple(rules), chain=chain, general_tolerance=general)
 
 
 def _parse_rule(raw, index: int, where: str, lines: _Lines) -> Rule:

@@ -75,7 +75,8 @@ def disk_features(solid, centre, normal) -> DiskFeatures:
     body) is ``normal``: every circular edge as (radius, axial offset from the inner face)."""
     n = np.asarray(normal, dtype=float)
     c0 = np.asarray(centre, dtype=float)
-    rings = sorted({(round(r, 9), round(float((c - c0) @ n), 9)) for r, c, axis in circles(solid) if _parallel(axis, n)})
+    rings = sorted({(round(r, 9), round(float((c - c0) @ n), 9)) for r, c, axis in circles(solid)
+                    if _parallel(axis, n)})
     radius = max(r for r, _ in rings)
     bore = min(r for r, _ in rings)
     # the flat outer face: the planar face facing along +n nearest the inner face
