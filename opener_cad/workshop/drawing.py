@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..review.drawing import BORDER, BORDER_LEFT, SCALES, PlacedView, fmt_length, scale_text
+from ..review.drawing import BORDER, BORDER_LEFT, SCALES, PlacedView, scale_text
 from ..review.sheet import SHEETS, Sheet, clip_polyline
 
 #: The sheets a workshop prints a part on, smaller first, and the scales (ISO 5455) largest first.
@@ -43,6 +43,7 @@ class ViewSpec:
     window: tuple | None = None
     detail: bool = False
     label: str = ""
+    label_above: float = 9.0  # sheet mm from the view's top to the label's baseline
 
     def extents(self):
         return self.window if self.window else self.projection.extents()
@@ -118,7 +119,7 @@ def draw_views(sheet: Sheet, views: dict[str, PlacedView], specs: list[ViewSpec]
                     sheet.line(pv.to_sheet(piece), style, group)
         if spec.label:
             left, top, right, _ = pv.box()
-            sheet.text((left + right) / 2, top - 9.0, spec.label, size=5.0, group=f"label-{spec.name}", bold=True)
+            sheet.text((left + right) / 2, top - spec.label_above, spec.label, size=5.0, group=f"label-{spec.name}", bold=True)
 
 
 def hatch(sheet: Sheet, loops: list[np.ndarray], group: str, spacing: float = HATCH_MM) -> None:
@@ -205,6 +206,3 @@ class PartDrawing:
 def kg(v: float) -> str:
     return f"{v:.3f} kg"
 
-
-__all__ = ["CANDIDATES", "PartDrawing", "TitleField", "ViewSpec", "detail_scale", "draw_views", "fmt_length", "hatch",
-           "kg", "notes", "place_views", "title_block"]

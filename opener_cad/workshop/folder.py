@@ -72,7 +72,3 @@ def make_workshop(source: WorkshopSource) -> Workshop:
     files[BOM_CSV] = csv_text(COLUMNS, [[r[c] for c in COLUMNS] for r in bom]).encode("utf-8")
     return Workshop(files, drawings, plates, bom)
 
-
-def workshop_summary_counts(workshop: Workshop) -> tuple[int, int, int]:
-    """(drawings, cutting files, BOM rows)."""
-    return len(workshop.drawings), len(workshop.plates), len(workshop.bom)

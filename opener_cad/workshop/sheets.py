@@ -19,11 +19,12 @@ from typing import Mapping
 import numpy as np
 
 from ..exporters.dxf import Arc, Circle, Line
-from ..review.drawing import DIM_TEXT, Dimensioner, fmt_angle, fmt_length, scale_text
+from ..review.drawing import Dimensioner, fmt_angle, fmt_length, scale_text
 from ..review.hlr import project
 from ..review.sheet import SHEETS, Sheet
 from ..review.views import FRONT, SIDE, TOP, ViewDirection
-from .drawing import PartDrawing, TitleField, ViewSpec, draw_views, hatch, kg, notes, place_views, title_block
+from .drawing import (PartDrawing, TitleField, ViewSpec, detail_scale, draw_views, hatch, kg, notes, place_views,
+                      title_block)
 from .features import axle_features, disk_features, holes_along
 from .flat import planar_faces
 from .grades import BAR_STEEL, material_of
@@ -119,15 +120,10 @@ def disk_sheet(src: SheetSource) -> PartDrawing:
     half = local.cut(cq.Solid.makeBox(big, big, big, cq.Vector(-big, -big / 2, -big / 2)))
     window = (-3.0, R - bw - 4.0, t + 4.0, R + 2.5)
     specs = [ViewSpec("face", project({"disk": local}, FACE), (0, 0), (10, 16, 14, 10)),
-             ViewSpec("section", project({"disk": half}, SECTION), (0, 1), (22, 16, 34, 16), label="A–A"),
-             ViewSpec("detail", None, (0, 2), (14, 22, 26, 18), window=window, detail=True)]
-    specs[2].projection = specs[1].projection
+             ViewSpec("section", project({"disk": half}, SECTION), (0, 1), (22, 16, 34, 16), label="A–A")]
+    specs.append(ViewSpec("detail", specs[1].projection, (0, 2), (14, 22, 26, 18), window=window, detail=True,
+                          label=f"B ({scale_text(detail_scale(window))})", label_above=16.0))
     sheet, k, views = _new_sheet(specs, src, "disk")
-    kd = views["detail"].scale
-    specs[2].label = f"B ({scale_text(kd)})"
-    sheet.items = [i for i in sheet.items if getattr(i, "group", "") != "label-detail"]
-    left, top_y, right, _ = views["detail"].box()
-    sheet.text((left + right) / 2, top_y - 14.0, specs[2].label, size=5.0, group="label-detail", bold=True)
     dims = Dimensioner(sheet)
     sec, det, face = views["section"], views["detail"], views["face"]
     # hatching of the cut faces (the planar faces of the half in x' = 0)
@@ -379,5 +375,3 @@ def part_drawings(src: SheetSource) -> list[PartDrawing]:
     """The four sheets, in the order of parts.pdf."""
     return [build(src) for build in SHEET_BUILDERS]
 
-
-__all__ = ["DIM_TEXT", "SheetSource", "part_drawings"]
