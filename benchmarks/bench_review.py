@@ -24,18 +24,11 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-from timing import best_of
+from timing import beyond_the_build, print_stages, timed
 
 TARGET_S = 2.0
-
-
-def timed(fn, *args, **kwargs):
-    w, c = time.perf_counter(), time.process_time()
-    value = fn(*args, **kwargs)
-    return value, time.perf_counter() - w, time.process_time() - c
 
 
 def in_process(repeat: int) -> list[tuple[str, float, float]]:
@@ -80,22 +73,6 @@ def in_process(repeat: int) -> list[tuple[str, float, float]]:
     return rows
 
 
-def commands(repeat: int) -> tuple[list[tuple[str, float, float]], dict]:
-    exe = str(Path(sys.executable).with_name("opener-cad"))
-    tmp = tempfile.mkdtemp()
-    runs = {"build": [exe, "build", "--out", f"{tmp}/a", "--force"],
-            "build --review": [exe, "build", "--out", f"{tmp}/b", "--force", "--review"],
-            "review DIR (of 'build')": [exe, "review", f"{tmp}/a", "--force"]}
-    best = {}
-    for key, argv in runs.items():
-        run, _ = best_of(repeat, lambda i, argv=argv: argv)
-        best[key] = (run["wall"], run["cpu"])
-    rows = [(f"command: {k} (best of {repeat})", w, c) for k, (w, c) in best.items()]
-    (bw, bc), (rw, rc) = best["build"], best["build --review"]
-    rows.append(("command: review beyond the build (build --review minus build)", rw - bw, rc - bc))
-    return rows, {"wall": rw - bw, "cpu": rc - bc}
-
-
 def review_modules_of_build() -> int:
     """How many opener_cad.review modules a plain 'build' has loaded when it ends."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -112,18 +89,9 @@ def main() -> None:
     args = ap.parse_args()
     load = os.getloadavg()
     rows = in_process(args.repeat)
-    command_rows, beyond = commands(args.repeat)
-    rows += command_rows
-    width = max(len(r[0]) for r in rows)
-    print(f"review of the default design: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} "
-          f"{load[2]:.2f} at the start (other work inflates wall times; compare CPU times)")
-    print(f"{'stage':<{width}}  {'wall s':>7}  {'CPU s':>7}")
-    for name, wall, cpu in rows:
-        print(f"{name:<{width}}  {wall:7.3f}  {cpu:7.3f}")
+    command_rows, beyond = beyond_the_build("--review", "review", args.repeat)
+    print_stages("review of the default design", load, rows + command_rows, "review", beyond, TARGET_S)
     print(f"review modules a plain 'build' loads: {review_modules_of_build()} (must be 0)")
-    for key in ("wall", "cpu"):
-        verdict = "met" if beyond[key] <= TARGET_S else f"MISSED by {beyond[key] - TARGET_S:.2f} s"
-        print(f"target: review beyond the build ({key}) <= {TARGET_S:g} s: {beyond[key]:.2f} s, {verdict}")
 
 
 if __name__ == "__main__":

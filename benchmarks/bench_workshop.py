@@ -19,20 +19,10 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
-import tempfile
-import time
-from pathlib import Path
 
-from timing import best_of
+from timing import beyond_the_build, print_stages, timed
 
 TARGET_S = 3.0
-
-
-def timed(fn, *args, **kwargs):
-    w, c = time.perf_counter(), time.process_time()
-    value = fn(*args, **kwargs)
-    return value, time.perf_counter() - w, time.process_time() - c
 
 
 def in_process(repeat: int) -> list[tuple[str, float, float]]:
@@ -73,40 +63,14 @@ def in_process(repeat: int) -> list[tuple[str, float, float]]:
     return rows
 
 
-def commands(repeat: int) -> tuple[list[tuple[str, float, float]], dict]:
-    exe = str(Path(sys.executable).with_name("opener-cad"))
-    tmp = tempfile.mkdtemp()
-    runs = {"build": [exe, "build", "--out", f"{tmp}/a", "--force"],
-            "build --workshop": [exe, "build", "--out", f"{tmp}/b", "--force", "--workshop"],
-            "workshop DIR (of 'build')": [exe, "workshop", f"{tmp}/a", "--force"]}
-    best = {}
-    for key, argv in runs.items():
-        run, _ = best_of(repeat, lambda i, argv=argv: argv)
-        best[key] = (run["wall"], run["cpu"])
-    rows = [(f"command: {k} (best of {repeat})", w, c) for k, (w, c) in best.items()]
-    (bw, bc), (ww, wc) = best["build"], best["build --workshop"]
-    rows.append(("command: workshop beyond the build (build --workshop minus build)", ww - bw, wc - bc))
-    return rows, {"wall": ww - bw, "cpu": wc - bc}
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     load = os.getloadavg()
     rows = in_process(args.repeat)
-    command_rows, beyond = commands(args.repeat)
-    rows += command_rows
-    width = max(len(r[0]) for r in rows)
-    end = os.getloadavg()
-    print(f"workshop of the default design: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} "
-          f"{load[2]:.2f} at the start, {end[0]:.2f} at the end (other work inflates wall times; compare CPU times)")
-    print(f"{'stage':<{width}}  {'wall s':>7}  {'CPU s':>7}")
-    for name, wall, cpu in rows:
-        print(f"{name:<{width}}  {wall:7.3f}  {cpu:7.3f}")
-    for key in ("wall", "cpu"):
-        verdict = "met" if beyond[key] <= TARGET_S else f"MISSED by {beyond[key] - TARGET_S:.2f} s"
-        print(f"target: workshop beyond the build ({key}) <= {TARGET_S:g} s: {beyond[key]:.2f} s, {verdict}")
+    command_rows, beyond = beyond_the_build("--workshop", "workshop", args.repeat)
+    print_stages("workshop of the default design", load, rows + command_rows, "workshop", beyond, TARGET_S)
 
 
 if __name__ == "__main__":

@@ -148,3 +148,44 @@ def report(title: str, command: list[str], stage_command: str, repeat: int, targ
         value = figures[key]
         verdict = "met" if value <= limit else f"MISSED by {value - limit:.2f} {unit}"
         print(f"target: {key} <= {limit:g} {unit}: {value:.2f} {unit}, {verdict}")
+
+
+def timed(fn, *args, **kwargs):
+    """(fn's value, wall s, CPU s of this process) of one call."""
+    w, c = time.perf_counter(), time.process_time()
+    value = fn(*args, **kwargs)
+    return value, time.perf_counter() - w, time.process_time() - c
+
+
+def beyond_the_build(flag: str, folder_command: str, repeat: int) -> tuple[list[tuple[str, float, float]], dict]:
+    """The commands ``build``, ``build FLAG`` and ``FOLDER_COMMAND DIR`` (of the first build), best of
+    ``repeat`` each in fresh processes, as rows (name, wall, CPU), and what ``FLAG`` costs beyond the build
+    (``build FLAG`` minus ``build``): {"wall", "cpu"}."""
+    exe = str(Path(sys.executable).with_name("opener-cad"))
+    tmp = tempfile.mkdtemp()
+    runs = {"build": [exe, "build", "--out", f"{tmp}/a", "--force"],
+            f"build {flag}": [exe, "build", "--out", f"{tmp}/b", "--force", flag],
+            f"{folder_command} DIR (of 'build')": [exe, folder_command, f"{tmp}/a", "--force"]}
+    best = {}
+    for key, argv in runs.items():
+        run, _ = best_of(repeat, lambda i, argv=argv: argv)
+        best[key] = (run["wall"], run["cpu"])
+    rows = [(f"command: {k} (best of {repeat})", w, c) for k, (w, c) in best.items()]
+    (bw, bc), (fw, fc) = best["build"], best[f"build {flag}"]
+    rows.append((f"command: {folder_command} beyond the build (build {flag} minus build)", fw - bw, fc - bc))
+    return rows, {"wall": fw - bw, "cpu": fc - bc}
+
+
+def print_stages(title: str, load: tuple, rows: list[tuple[str, float, float]], what: str, beyond: dict,
+                 target_s: float) -> None:
+    """The table of ``rows`` under a line with the machine's load, and the target's verdict in wall and CPU."""
+    width = max(len(r[0]) for r in rows)
+    end = os.getloadavg()
+    print(f"{title}: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at the start, "
+          f"{end[0]:.2f} at the end (other work inflates wall times; compare CPU times)")
+    print(f"{'stage':<{width}}  {'wall s':>7}  {'CPU s':>7}")
+    for name, wall, cpu in rows:
+        print(f"{name:<{width}}  {wall:7.3f}  {cpu:7.3f}")
+    for key in ("wall", "cpu"):
+        verdict = "met" if beyond[key] <= target_s else f"MISSED by {beyond[key] - target_s:.2f} s"
+        print(f"target: {what} beyond the build ({key}) <= {target_s:g} s: {beyond[key]:.2f} s, {verdict}")

@@ -68,9 +68,14 @@ def expected(design) -> dict:
     }
 
 
-def drawn(svg: bytes) -> dict:
+def texts(svg: bytes, attribute: str) -> dict:
+    """{value of ``data-<attribute>``: text} of every text of a sheet that has the attribute."""
     root = svg_root(svg)
-    return {t.get("data-quantity"): t.text for t in root.findall(".//svg:text[@data-quantity]", SVG_NS)}
+    return {t.get(f"data-{attribute}"): t.text for t in root.findall(f".//svg:text[@data-{attribute}]", SVG_NS)}
+
+
+def drawn(svg: bytes) -> dict:
+    return texts(svg, "quantity")
 
 
 @pytest.mark.parametrize("changes, label", DESIGNS, ids=[d[1] for d in DESIGNS])
@@ -97,8 +102,7 @@ def test_a_changed_design_changes_the_drawings():
 
 
 def fields(svg: bytes) -> dict:
-    root = svg_root(svg)
-    return {t.get("data-field"): t.text for t in root.findall(".//svg:text[@data-field]", SVG_NS)}
+    return texts(svg, "field")
 
 
 @pytest.mark.parametrize("changes, label", DESIGNS, ids=[d[1] for d in DESIGNS])

@@ -11,6 +11,7 @@ from pathlib import Path
 import typer
 
 from .common import BuildFolderOptions, CommandGroup, DesignOptions, RulesOption, fail, rule_deck, run_guarded
+from .review import _options_given_with_a_folder
 
 group = CommandGroup(None)
 
@@ -42,8 +43,7 @@ def workshop_command(
     """
     target = design.file
     if target is not None and target.is_dir():
-        given = design.flags_given() + [flag for flag, value in (("--out", output.out),) if value is not None]
-        given += ["--units"] if output.units != "mm" else []
+        given = _options_given_with_a_folder(design, output.out, output.units, None)  # --rules is allowed here
         if given:
             fail(f"{', '.join(given)}: design options apply when building a design, not to the build folder "
                  f"{target}")
