@@ -164,3 +164,28 @@ def test_parts_pdf_has_one_page_per_part_of_the_sheets_size():
         assert float(page.mediabox.width) == pytest.approx(W * 72 / 25.4, abs=0.5)
         assert float(page.mediabox.height) == pytest.approx(H * 72 / 25.4, abs=0.5)
         assert "ISO 2768-m" in page.extract_text()
+
+
+@pytest.mark.parametrize("changes", [{}, OTHER, {"disk_diameter": 800.0, "depth": 60.0}],
+                         ids=["default", "other", "D800"])
+def test_views_stay_inside_the_frame_and_clear_of_the_title_block(changes):
+    from review_helpers import path_points, text_boxes
+
+    from opener_cad.review.sheet import SHEETS
+    from opener_cad.workshop.drawing import NOTES_H, TITLE_H, TITLE_W
+
+    outputs = outputs_of(changes)
+    for sheet in ("disk", "bracket", "seed_baffle", "soil_baffle"):
+        root = svg_root(outputs.workshop[f"{sheet}.svg"])
+        W, H = SHEETS[root.get("data-sheet")]
+        block = (W - 10 - TITLE_W, H - 10 - TITLE_H - NOTES_H)  # the title block and the notes above it
+        for group in root.findall("svg:g", SVG_NS):
+            if group.get("id") in ("frame", "title-block", "notes"):
+                continue
+            pts = path_points(group)
+            if len(pts):
+                assert pts[:, 0].min() >= 20 and pts[:, 1].min() >= 10, (sheet, group.get("id"))
+                assert pts[:, 0].max() <= W - 10 and pts[:, 1].max() <= H - 10, (sheet, group.get("id"))
+                assert not ((pts[:, 0] > block[0]) & (pts[:, 1] > block[1])).any(), (sheet, group.get("id"))
+        for text, group, lo, hi in text_boxes(root):
+            assert lo[0] >= 20 and lo[1] >= 10 and hi[0] <= W - 10 and hi[1] <= H - 10, (sheet, text)

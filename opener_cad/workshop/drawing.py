@@ -119,7 +119,8 @@ def draw_views(sheet: Sheet, views: dict[str, PlacedView], specs: list[ViewSpec]
                     sheet.line(pv.to_sheet(piece), style, group)
         if spec.label:
             left, top, right, _ = pv.box()
-            sheet.text((left + right) / 2, top - spec.label_above, spec.label, size=5.0, group=f"label-{spec.name}", bold=True)
+            sheet.text((left + right) / 2, top - spec.label_above, spec.label, size=5.0, group=f"label-{spec.name}",
+                       bold=True)
 
 
 def hatch(sheet: Sheet, loops: list[np.ndarray], group: str, spacing: float = HATCH_MM) -> None:
