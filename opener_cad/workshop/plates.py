@@ -88,9 +88,8 @@ def opener_plates(solids: Mapping[str, object], layout) -> dict[str, Plate]:
     notes = []
     if cuts:
         tilt = math.degrees(math.acos(min(1.0, abs(float(cuts[0].axis[1])))))
-        notes += [f"curved edges: the rim clearance cylinders, R{cuts[0].radius:.2f} mm about each disk axis, "
-                  f"{tilt:.2f} deg off square to the plate;",
-                  "cut square along this contour (the plate's face at y = -t/2)"]
+        notes += [f"curved edges: the rim clearance cylinders, R{cuts[0].radius:.2f} mm about each disk axis,",
+                  f"{tilt:.2f} deg off square to the plate; cut square along this contour (its face at y = -t/2)"]
     add("soil_baffle", "soil_baffle", "soil baffle", 1, soil, face, x, y, True, notes)
     return out
 

@@ -216,7 +216,7 @@ def bracket_sheet(src: SheetSource) -> PartDrawing:
     solids = {"bracket": bracket}
     specs = [ViewSpec("front", project(solids, FRONT), (0, 0), (14, 26, 16, 12)),
              ViewSpec("side", project(solids, SIDE), (0, 1), (24, 30, 22, 16)),
-             ViewSpec("top", project(solids, TOP), (1, 0), (24, 14, 22, 16))]
+             ViewSpec("top", project(solids, TOP), (1, 0), (24, 14, 22, 24))]
     sheet, k, views = _new_sheet(specs, src, "bracket")
     dims = Dimensioner(sheet)
     front, side, top = views["front"], views["side"], views["top"]
@@ -286,8 +286,8 @@ def bracket_sheet(src: SheetSource) -> PartDrawing:
     plan = math.degrees(math.atan2(abs(axle.direction[0]), abs(axle.direction[1])))
     lean = math.degrees(math.asin(min(1.0, abs(axle.direction[2]))))
     records = dims.records + notes(sheet, [
-        (f"Stub axles, 2× ⌀{fmt_length(axle.diameter)} {BAR_STEEL.grade}, along each disk's axis; the axes cross "
-         "y = 0 at the round end's centre.", None, None),
+        (f"Stub axles, 2× ⌀{fmt_length(axle.diameter)} {BAR_STEEL.grade}, along each disk's axis;", None, None),
+        ("the axes cross y = 0 at the round end's centre.", None, None),
         (f"axle length from the plate's mid-plane: {fmt_length(axle.length)}", "axle_length", axle.length),
         (f"axle turned {fmt_angle(plan)} in plan from square to the travel", "axle_plan_angle", plan),
         (f"axle tilted {fmt_angle(lean)} from horizontal (down outwards)", "axle_lean_angle", lean),
