@@ -14,6 +14,7 @@ from typing import Mapping
 
 import numpy as np
 
+from ..exporters.dxf import Circle
 from .fasteners import ISO_273_SOURCE, bolt_for_hole, thread_diameter
 from .features import axle_features, disk_features
 from .grades import BAR_STEEL, material_of
@@ -72,10 +73,11 @@ def bill_of_materials(solids: Mapping[str, object], layout, plates: Mapping[str,
                      masses["soil_baffle"]))
 
     # bought: what the flange's holes and the disks' bores imply
-    holes = [loop for loop in flange.holes]
-    diameters = sorted({round(2 * e.radius, 6) for loop in holes for e in loop.entities if hasattr(e, "radius")})
-    for d in diameters:
-        count = sum(1 for loop in holes for e in loop.entities if hasattr(e, "radius") and round(2 * e.radius, 6) == d)
+    # the round holes: contours of one full circle each
+    holes = [round(2 * loop.entities[0].radius, 6) for loop in flange.holes
+             if len(loop.entities) == 1 and isinstance(loop.entities[0], Circle)]
+    for d in sorted(set(holes)):
+        count = holes.count(d)
         bolt = bolt_for_hole(d)
         if bolt is None:
             continue
